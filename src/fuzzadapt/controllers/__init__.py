@@ -1,0 +1,27 @@
+"""The paper's fuzzy adaptive controllers.
+
+- :class:`NussbaumController`: controller 1, eqs. (38)-(41), unknown control direction.
+- :class:`KnownDirectionController`: its known-direction form, Remark 4, eqs. (49)-(51).
+- :class:`DelayController`: controller 2, eqs. (63)-(68), for plants with state delays.
+
+Each is a frozen pytree; ``controller(x, xd, state)`` returns the control ``v`` and the state's
+time derivative, ``controller.advance`` takes the Euler step, and ``controller.observe`` gives the
+signals to record (S, zeta, N(zeta), gains, parameter norms).
+"""
+
+from .approximator import FuzzyApproximator, parse_input
+from .robust import RobustTerm
+from .modifications import Modifications
+from .nussbaum_controller import NussbaumController
+from .known_direction import KnownDirectionController
+from .delay_controller import DelayController
+
+__all__ = [
+    "FuzzyApproximator",
+    "parse_input",
+    "RobustTerm",
+    "Modifications",
+    "NussbaumController",
+    "KnownDirectionController",
+    "DelayController",
+]

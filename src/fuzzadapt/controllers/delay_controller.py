@@ -1,0 +1,97 @@
+"""Controller 2, eqs. (63)-(68): for plants with time-varying state delays.
+
+    v        = N(zeta) [ -theta^T psi(z) - (K0 + W^T phi(x)) Sign(S) - (K1 + K2) S ]          (63)
+    zeta'    = sum_i [ theta_i^T psi_i + (k0_i + W_i^T phi_i) Sign(S_i) + (k1_i + k2_i) S_i ] S_i (64)
+    theta_i' = -sigma_i gamma1_i |S_i| theta_i + gamma1_i S_i psi_i(z_i)                      (65)
+    W_i'     = -delta_i gamma3_i |S_i| W_i + gamma3_i |S_i| phi_i(x)                          (66)
+    k0_i'    = gamma0_i |S_i|                                                                (67)
+    k2_i'    = gamma2_i S_i^2                                                                (68)
+
+(68) is printed ``v2 S_i^2`` in the paper; it is read as ``gamma_2i`` (ERRATA). W_i^T phi_i(x)
+estimates rho_i(x) of Assumption 7. No equal-slope assumption on B is needed (Lemma 2).
+"""
+
+import jax.numpy as jnp
+
+from .._pytree import pytree_dataclass, static
+from ..nussbaum import nussbaum
+from .base import ControllerMixin
+from .laws import check_approximators, sequential_control
+from .modifications import Modifications
+from .robust import RobustTerm
+
+__all__ = ["DelayController"]
+
+
+@pytree_dataclass
+class DelayController(ControllerMixin):
+    """Controller 2 (63)-(68).
+
+    Parameters are those of :class:`NussbaumController` plus ``gamma2`` (68), ``gamma3`` and
+    ``delta`` (66), and ``rho_approximators``, the fuzzy systems W_i^T phi_i(x), one per channel.
+    """
+
+    lam: jnp.ndarray
+    k1: jnp.ndarray
+    gamma1: jnp.ndarray
+    gamma0: jnp.ndarray
+    sigma: jnp.ndarray
+    gamma2: jnp.ndarray
+    gamma3: jnp.ndarray
+    delta: jnp.ndarray
+    approximators: tuple
+    rho_approximators: tuple
+    relative_degrees: tuple = static()
+    nussbaum: str = static(default="N3")
+    robust: RobustTerm = RobustTerm()
+    zeta0: jnp.ndarray = 0.0
+    modifications: Modifications = None
+
+    _positive = ControllerMixin._positive + ("gamma2", "gamma3")
+    _nonnegative = ("sigma", "delta")
+
+    def __post_init__(self):
+        self._validate_common()
+        check_approximators(self.rho_approximators, self.n_states, self.p, label="rho_fuzzy")
+        for a in self.rho_approximators:
+            if any(kind == "v" for kind, _ in a.inputs):
+                from ..errors import ConfigError
+                raise ConfigError("`rho_fuzzy` systems W_i^T phi_i take the state (and S) only, not v")
+        nussbaum(self.nussbaum)
+        object.__setattr__(self, "zeta0", jnp.asarray(float(self.zeta0)))
+        if self.modifications is None:
+            object.__setattr__(self, "modifications", Modifications.none(self.p))
+
+    def initial_state(self):
+        """theta, W, k0, k2 zero and zeta = zeta0 (the project's choices for Example 2, ERRATA)."""
+        return {
+            "theta": tuple(jnp.zeros(a.size) for a in self.approximators),
+            "W": tuple(jnp.zeros(a.size) for a in self.rho_approximators),
+            "k0": jnp.zeros(self.p),
+            "k2": jnp.zeros(self.p),
+            "zeta": self.zeta0,
+        }
+
+    def __call__(self, x, xd, state):
+        S = self.filtered_error(x, xd)
+        N = nussbaum(self.nussbaum)(state["zeta"])
+        phi = [a(x, S, None) for a in self.rho_approximators]
+        rho_hat = jnp.stack([w @ f for w, f in zip(state["W"], phi)])
+        gain = -N * jnp.ones(self.p)
+        v, b, psi, _ = sequential_control(
+            self.approximators, state["theta"], x, S, gain, state["k0"] + rho_hat, self.k1 + state["k2"], self.robust
+        )
+        mods = self.modifications
+        active = mods.active(S)
+        absS = jnp.abs(S)
+        dstate = {
+            "theta": self._theta_laws(state["theta"], psi, S, active),
+            "W": tuple(
+                active[i] * (-self.delta[i] * self.gamma3[i] * absS[i] * state["W"][i] + self.gamma3[i] * absS[i] * phi[i])
+                for i in range(self.p)
+            ),
+            "k0": active * self.gamma0 * absS - mods.leak_k0 * state["k0"],
+            "k2": active * self.gamma2 * S**2 - mods.leak_k2 * state["k2"],
+            "zeta": jnp.sum(active * b * S) - mods.leak_zeta * state["zeta"],
+        }
+        return v, dstate

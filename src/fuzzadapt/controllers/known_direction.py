@@ -1,0 +1,61 @@
+"""The known-direction form of controller 1 (Remark 4, eqs. 49-51).
+
+    v        = D [ theta^T psi(z) + K0 Sign(S) + K1 S ]                                 (49)
+    theta_i' = -sigma_i gamma1_i |S_i| theta_i + gamma1_i S_i psi_i(z_i)                 (50)
+    k0_i'    = gamma0_i |S_i|                                                           (51)
+
+(the paper writes gamma_2i in (51); it plays the role of gamma_0i in (41)). D is the control
+direction of Lemma 1, e.g. from :func:`fuzzadapt.decomposition.control_direction`.
+"""
+
+import jax.numpy as jnp
+import numpy as np
+
+from .._pytree import pytree_dataclass, static
+from .._validate import as_vector, require
+from .base import ControllerMixin
+from .laws import sequential_control
+from .modifications import Modifications
+from .robust import RobustTerm
+
+__all__ = ["KnownDirectionController"]
+
+
+@pytree_dataclass
+class KnownDirectionController(ControllerMixin):
+    """Remark 4's controller; ``direction`` is the diagonal of D (entries +1 or -1)."""
+
+    lam: jnp.ndarray
+    k1: jnp.ndarray
+    gamma1: jnp.ndarray
+    gamma0: jnp.ndarray
+    sigma: jnp.ndarray
+    approximators: tuple
+    direction: jnp.ndarray
+    relative_degrees: tuple = static()
+    robust: RobustTerm = RobustTerm()
+    modifications: Modifications = None
+
+    def __post_init__(self):
+        self._validate_common()
+        d = as_vector("direction", self.direction, self.p)
+        require(np.isin(np.asarray(d), (-1.0, 1.0)), f"`direction` entries must be +1 or -1, got {d.tolist()}")
+        object.__setattr__(self, "direction", d)
+        if self.modifications is None:
+            object.__setattr__(self, "modifications", Modifications.none(self.p))
+
+    def initial_state(self):
+        return {"theta": tuple(jnp.zeros(a.size) for a in self.approximators), "k0": jnp.zeros(self.p)}
+
+    def __call__(self, x, xd, state):
+        S = self.filtered_error(x, xd)
+        v, _, psi, _ = sequential_control(
+            self.approximators, state["theta"], x, S, self.direction, state["k0"], self.k1, self.robust
+        )
+        mods = self.modifications
+        active = mods.active(S)
+        dstate = {
+            "theta": self._theta_laws(state["theta"], psi, S, active),
+            "k0": active * self.gamma0 * jnp.abs(S) - mods.leak_k0 * state["k0"],
+        }
+        return v, dstate

@@ -1,0 +1,33 @@
+"""Pieces shared by the controllers: the sequential control law (eq. 32) and input checks."""
+
+import jax.numpy as jnp
+
+__all__ = ["sequential_control", "check_approximators"]
+
+
+def check_approximators(approximators, n_states, p, label="fuzzy"):
+    """One approximator per channel, each with admissible inputs (eq. 32)."""
+    from ..errors import ConfigError
+
+    if len(approximators) != p:
+        raise ConfigError(f"`{label}` needs one fuzzy system per output ({p}), got {len(approximators)}")
+    for i, approx in enumerate(approximators):
+        approx.check(i, n_states, p)
+
+
+def sequential_control(approximators, theta, x, S, gain, robust_gain, feedback_gain, robust):
+    """Compute ``v_i = gain_i * b_i`` in the order ``i = p, ..., 1`` (eq. 32), where
+
+    ``b_i = theta_i^T psi_i(z_i) + robust_gain_i rho(S_i) + feedback_gain_i S_i``
+
+    and ``z_i`` may contain ``v_j`` for ``j > i``. Returns ``(v, b, psi, rho)``; ``psi`` is the
+    list of basis vectors, ``rho = robust(S)``.
+    """
+    p = len(approximators)
+    rho = robust(S)
+    v, b, psi = [None] * p, [None] * p, [None] * p
+    for i in reversed(range(p)):
+        psi[i] = approximators[i](x, S, v)
+        b[i] = theta[i] @ psi[i] + robust_gain[i] * rho[i] + feedback_gain[i] * S[i]
+        v[i] = gain[i] * b[i]
+    return jnp.stack(v), jnp.stack(b), psi, rho

@@ -1,0 +1,59 @@
+"""Robust modifications of the adaptive laws, all off by default (the paper's laws exactly).
+
+- ``deadzone``: adaptation dead-zone (Peterson & Narendra 1982; Ioannou & Sun, *Robust Adaptive
+  Control*, 1996, Sec. 8.5.4): every law of channel i (theta_i, k0_i, W_i, k2_i and channel i's
+  share of zeta') is frozen while ``|S_i| <= deadzone_i``. With 0 nothing changes, since every law
+  vanishes at ``S_i = 0``.
+- ``leak_k0``, ``leak_k2``, ``leak_zeta``: sigma-modification (Ioannou & Kokotovic 1983; Ioannou &
+  Sun Sec. 8.5.2) on the gains that the paper's laws (41), (67), (68) and (39) let only grow:
+  ``k0' = ... - leak_k0 k0`` and so on.
+- ``theta_bound``: parameter projection of each theta_i and W_i onto the ball of that radius
+  (Ioannou & Sun Sec. 8.5.5, the smooth-free "radial" projection applied after each update by the
+  simulator's Euler step); ``inf`` disables it.
+"""
+
+import jax.numpy as jnp
+import numpy as np
+
+from .._pytree import pytree_dataclass, static
+from .._validate import as_vector, require
+
+__all__ = ["Modifications"]
+
+
+@pytree_dataclass
+class Modifications:
+    """Per-channel options (vectors of length p; a scalar is broadcast)."""
+
+    deadzone: jnp.ndarray
+    leak_k0: jnp.ndarray
+    leak_k2: jnp.ndarray
+    leak_zeta: jnp.ndarray
+    theta_bound: float = static(default=float("inf"))
+
+    @classmethod
+    def none(cls, p):
+        """The paper's laws as written."""
+        return cls.build(p)
+
+    @classmethod
+    def build(cls, p, deadzone=0.0, leak_k0=0.0, leak_k2=0.0, leak_zeta=0.0, theta_bound=np.inf):
+        values = dict(deadzone=deadzone, leak_k0=leak_k0, leak_k2=leak_k2)
+        arrays = {}
+        for name, value in values.items():
+            arrays[name] = as_vector(name, value, p)
+            require(arrays[name] >= 0, f"`{name}` must be >= 0, got {np.asarray(arrays[name]).tolist()}")
+        require(float(leak_zeta) >= 0, f"`leak_zeta` must be >= 0, got {leak_zeta}")
+        require(float(theta_bound) > 0, f"`theta_bound` must be > 0, got {theta_bound}")
+        return cls(leak_zeta=jnp.asarray(float(leak_zeta)), theta_bound=float(theta_bound), **arrays)
+
+    def active(self, S):
+        """1 where channel i adapts (``|S_i| > deadzone_i``), else 0."""
+        return (jnp.abs(S) > self.deadzone).astype(float)
+
+    def project(self, theta):
+        """Radial projection onto ``||theta|| <= theta_bound`` (the identity when the bound is inf)."""
+        if self.theta_bound == float("inf"):
+            return theta
+        norm = jnp.linalg.norm(theta)
+        return theta * jnp.minimum(1.0, self.theta_bound / jnp.maximum(norm, 1e-300))

@@ -1,0 +1,115 @@
+"""Time-varying state delays tau_i(t) and the initial function phi on [-tau_max, 0] (eq. 1).
+
+One delay per subsystem: ``x_tau = [x_1(t - tau_1(t)); ...; x_p(t - tau_p(t))]``.
+Assumption 8 asks ``0 <= tau_i(t) <= tau_i*`` and ``tau_i'(t) <= tau_bar_i < 1``;
+:func:`check_delays` enforces the first and warns about the second.
+"""
+
+import warnings
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ._pytree import pytree_dataclass, static
+from ._validate import as_vector
+from .errors import ConfigError
+
+__all__ = ["SinusoidalDelay", "FunctionDelay", "ConstantHistory", "FunctionHistory", "check_delays", "DelayWarning"]
+
+
+class DelayWarning(UserWarning):
+    """A delay breaks Assumption 8 (its derivative reaches 1)."""
+
+
+@pytree_dataclass
+class SinusoidalDelay:
+    """``tau_i(t) = mean_i + amplitude_i sin(omega_i t + phase_i)``.
+
+    The project's choice for Example 2 (ERRATA): ``tau_1 = 1 + 0.5 sin t``, ``tau_2 = 1 + 0.5 cos t``.
+    """
+
+    mean: jnp.ndarray
+    amplitude: jnp.ndarray
+    omega: jnp.ndarray
+    phase: jnp.ndarray
+    size: int = static(default=None)
+
+    def __post_init__(self):
+        size = self.size if self.size is not None else int(np.size(self.mean))
+        for n in ("mean", "amplitude", "omega", "phase"):
+            object.__setattr__(self, n, as_vector(n, getattr(self, n), size))
+        object.__setattr__(self, "size", size)
+
+    def __call__(self, t):
+        return self.mean + self.amplitude * jnp.sin(self.omega * t + self.phase)
+
+    def upper_bound(self):
+        """``max_t tau_i(t) = mean_i + |amplitude_i|`` over all channels."""
+        return float(np.max(np.asarray(self.mean) + np.abs(np.asarray(self.amplitude))))
+
+
+@pytree_dataclass
+class FunctionDelay:
+    """Any JAX function ``fn(t) -> (p,)`` of delays (hashable)."""
+
+    fn: object = static()
+
+    def __call__(self, t):
+        return jnp.asarray(self.fn(t), dtype=float)
+
+    def upper_bound(self):
+        return None
+
+
+@pytree_dataclass
+class ConstantHistory:
+    """``phi(t) = x0`` for ``t <= t0`` (the examples' choice)."""
+
+    value: jnp.ndarray
+
+    def __post_init__(self):
+        object.__setattr__(self, "value", as_vector("x0", self.value))
+
+    def __call__(self, t):
+        return self.value
+
+
+@pytree_dataclass
+class FunctionHistory:
+    """Any JAX function ``phi(t) -> (n,)`` on ``[t0 - tau_max, t0]`` (hashable)."""
+
+    fn: object = static()
+
+    def __call__(self, t):
+        return jnp.asarray(self.fn(t), dtype=float)
+
+
+def check_delays(delay, t0, t_final, dt):
+    """Sample ``tau`` and its derivative on ``[t0, t_final]``; return ``tau_max`` over the run.
+
+    Raises :class:`ConfigError` if any delay is negative; warns (:class:`DelayWarning`) naming the
+    subsystem and the first time at which ``tau_i' >= 1`` (Assumption 8 fails there).
+    """
+    n = int(min(max((t_final - t0) / dt, 1), 200_000)) + 1
+    ts = jnp.linspace(t0, t_final, n)
+    taus = np.asarray(jax.vmap(delay)(ts))
+    rates = np.asarray(jax.vmap(lambda t: jax.jvp(delay, (t,), (jnp.ones_like(t),))[1])(ts))
+    if not np.all(np.isfinite(taus)):
+        raise ConfigError("a delay tau_i(t) is not finite on the simulated interval")
+    neg = np.argwhere(taus < 0)
+    if neg.size:
+        k, i = neg[0]
+        raise ConfigError(f"delay tau_{i + 1}(t) is negative ({taus[k, i]:.4g}) at t = {float(ts[k]):.4g} s; delays must be >= 0")
+    fast = np.argwhere(rates >= 1)
+    if fast.size:
+        k, i = fast[0]
+        warnings.warn(
+            f"delay tau_{i + 1}(t) has derivative {rates[k, i]:.4g} >= 1 at t = {float(ts[k]):.4g} s: "
+            "Assumption 8 (tau_i' <= tau_bar < 1) does not hold, the paper's guarantee does not apply",
+            DelayWarning,
+            stacklevel=3,
+        )
+    bound = delay.upper_bound()
+    tau_max = float(taus.max())
+    return max(tau_max, bound) if bound is not None else tau_max

@@ -1,0 +1,104 @@
+"""The plant class (1)-(2) for any p outputs with relative degrees r_i.
+
+State layout: ``x = [x_1; ...; x_p]``, ``x_i = [y_i, y_i', ..., y_i^(r_i - 1)]`` (eq. 1). Each plant
+provides ``F(x)`` (p,), ``G(x)`` (p, p) and, for delayed systems, ``H(x_tau)`` (p,), where
+``x_tau`` stacks ``x_i(t - tau_i(t))``. The state derivative is the chain of integrators closed by
+``y^(r) = F + G u + H``.
+"""
+
+import jax.numpy as jnp
+
+from .._pytree import pytree_dataclass, static
+from ..tracking import offsets
+
+__all__ = ["chain_derivative", "matvec", "FunctionPlant"]
+
+
+def matvec(A, x):
+    """``A @ x`` as an elementwise product and a sum: for the tiny matrices of a plant this fuses
+    with its neighbours, where a ``dot`` would be a separate (and slow) library call per step."""
+    return jnp.sum(A * x[None, :], axis=1)
+
+
+def chain_derivative(x, highest, relative_degrees):
+    """``dx/dt`` for the integrator chains: ``x_i,j' = x_i,j+1`` and ``x_i,r_i' = highest_i``."""
+    parts = []
+    for i, (o, r) in enumerate(zip(offsets(relative_degrees), relative_degrees)):
+        parts.append(x[o + 1:o + r])
+        parts.append(highest[i][None])
+    return jnp.concatenate(parts)
+
+
+class PlantMixin:
+    """Shared behaviour: ``derivative`` from ``F``, ``G`` and ``H``."""
+
+    has_delay = False
+
+    @property
+    def p(self):
+        return len(self.relative_degrees)
+
+    @property
+    def n_states(self):
+        return int(sum(self.relative_degrees))
+
+    def H(self, x_tau):
+        return jnp.zeros(self.p)
+
+    def highest_derivative(self, x, u):
+        """``F(x) + G(x) u``: the delay-free part of ``y^(r)`` (eq. 2)."""
+        return self.F(x) + matvec(self.G(x), u)
+
+    def derivative(self, x, u, x_tau=None):
+        """``dx/dt`` of eq. (1) for actuator output ``u`` and delayed state ``x_tau``."""
+        highest = self.highest_derivative(x, u)
+        if self.has_delay:
+            highest = highest + self.H(x_tau)
+        return chain_derivative(x, highest, self.relative_degrees)
+
+    def outputs(self, x):
+        """``y_i = x_i,1``."""
+        return jnp.stack([x[o] for o in offsets(self.relative_degrees)])
+
+
+@pytree_dataclass
+class FunctionPlant(PlantMixin):
+    """A user's plant from plain JAX functions.
+
+    Parameters
+    ----------
+    F : callable ``x -> (p,)``
+    G : callable ``x -> (p, p)``
+    relative_degrees : tuple of int
+    H : callable ``x_tau -> (p,)``, optional
+        The delayed term of eq. (2); leave out for a delay-free plant.
+    direction_sign : float
+        Multiplies G (``-1`` reverses the control direction, e.g. a motor wired the other way).
+
+    The functions must be hashable (module-level functions or ``functools.partial`` of them).
+    """
+
+    F_fn: object = static()
+    G_fn: object = static()
+    relative_degrees: tuple = static()
+    H_fn: object = static(default=None)
+    direction_sign: float = static(default=1.0)
+
+    def __post_init__(self):
+        object.__setattr__(self, "relative_degrees", tuple(int(r) for r in self.relative_degrees))
+        if any(r < 1 for r in self.relative_degrees):
+            from ..errors import ConfigError
+            raise ConfigError(f"`relative_degrees` must all be >= 1, got {list(self.relative_degrees)}")
+
+    @property
+    def has_delay(self):
+        return self.H_fn is not None
+
+    def F(self, x):
+        return jnp.asarray(self.F_fn(x), dtype=float)
+
+    def G(self, x):
+        return self.direction_sign * jnp.asarray(self.G_fn(x), dtype=float)
+
+    def H(self, x_tau):
+        return jnp.asarray(self.H_fn(x_tau), dtype=float)

@@ -1,0 +1,99 @@
+"""The two-link planar robot of Example 1, eq. (77) (Slotine & Li, *Applied Nonlinear Control*).
+
+``q'' = M(q)^{-1} (u - C(q, q') q')`` with
+``M11 = a1 + 2 a3 cos q2 + 2 a4 sin q2``, ``M12 = M21 = a2 + a3 cos q2 + a4 sin q2``, ``M22 = a2``,
+``h = a3 sin q2 - a4 cos q2`` and ``C = [[-h q2', -h (q1' + q2')], [h q1', 0]]``. Written as (78),
+``y'' = F(x) + G(x) u`` with ``F = -M^{-1} C q'`` and ``G = M^{-1}`` (symmetric positive definite,
+so D = I). State ``x = [q1, q1', q2, q2']``.
+"""
+
+import math
+
+import jax.numpy as jnp
+
+from .._pytree import pytree_dataclass, static
+from .._validate import require
+from .base import PlantMixin
+
+__all__ = ["TwoLinkRobot"]
+
+
+@pytree_dataclass
+class TwoLinkRobot(PlantMixin):
+    """Eq. (77) with inertial parameters ``a1..a4``.
+
+    Use :meth:`from_physical` for the paper's link masses, lengths and inertias.
+    ``direction_sign = -1`` gives the reversed plant (``G -> -G``).
+    """
+
+    a1: float
+    a2: float
+    a3: float
+    a4: float
+    direction_sign: float = static(default=1.0)
+    relative_degrees: tuple = static(default=(2, 2))
+
+    def __post_init__(self):
+        for n in ("a1", "a2", "a3", "a4"):
+            object.__setattr__(self, n, jnp.asarray(float(getattr(self, n))))
+        a1, a2, a3, a4 = (float(getattr(self, n)) for n in ("a1", "a2", "a3", "a4"))
+        # M is positive definite for every q2 iff a2 > 0 and a1 a2 - a2^2 > a3^2 + a4^2 ... (det > 0)
+        require(a2 > 0, f"`a2` must be > 0 (M22 of eq. 77), got {a2}")
+        require(a1 * a2 - a2**2 - (a3**2 + a4**2) > 0,
+                "the inertia matrix of eq. (77) must be positive definite for every q2: "
+                f"need a1*a2 - a2^2 > a3^2 + a4^2, got a1={a1}, a2={a2}, a3={a3}, a4={a4}")
+        require(self.direction_sign in (1.0, -1.0), f"`direction_sign` must be +1 or -1, got {self.direction_sign}")
+
+    @classmethod
+    def from_physical(cls, m1, me, l1, lc1, lce, I1, Ie, delta_e_deg, direction_sign=1.0):
+        """``a1 = I1 + m1 lc1^2 + Ie + me lce^2 + me l1^2``, ``a2 = Ie + me lce^2``,
+        ``a3 = me l1 lce cos(delta_e)``, ``a4 = me l1 lce sin(delta_e)`` (Section 4.1)."""
+        for name, value in dict(m1=m1, me=me, l1=l1, lc1=lc1, lce=lce, I1=I1, Ie=Ie).items():
+            require(value > 0, f"`{name}` must be > 0, got {value}")
+        d = math.radians(delta_e_deg)
+        return cls(
+            a1=I1 + m1 * lc1**2 + Ie + me * lce**2 + me * l1**2,
+            a2=Ie + me * lce**2,
+            a3=me * l1 * lce * math.cos(d),
+            a4=me * l1 * lce * math.sin(d),
+            direction_sign=float(direction_sign),
+        )
+
+    def inertia(self, x):
+        q2 = x[2]
+        c, s = jnp.cos(q2), jnp.sin(q2)
+        m11 = self.a1 + 2 * self.a3 * c + 2 * self.a4 * s
+        m12 = self.a2 + self.a3 * c + self.a4 * s
+        return jnp.array([[m11, m12], [m12, self.a2]])
+
+    def coriolis(self, x):
+        q2, dq1, dq2 = x[2], x[1], x[3]
+        h = self.a3 * jnp.sin(q2) - self.a4 * jnp.cos(q2)
+        return jnp.array([[-h * dq2, -h * (dq1 + dq2)], [h * dq1, 0.0]])
+
+    def _terms(self, x):
+        """Entries of M, its determinant and the Coriolis torque C(q, q') q', as scalars."""
+        c, s = jnp.cos(x[2]), jnp.sin(x[2])
+        m11 = self.a1 + 2 * self.a3 * c + 2 * self.a4 * s
+        m12 = self.a2 + self.a3 * c + self.a4 * s
+        m22 = self.a2
+        h = self.a3 * s - self.a4 * c
+        dq1, dq2 = x[1], x[3]
+        torque1 = -h * dq2 * dq1 - h * (dq1 + dq2) * dq2
+        torque2 = h * dq1 * dq1
+        return m11, m12, m22, m11 * m22 - m12 * m12, torque1, torque2
+
+    def F(self, x):
+        m11, m12, m22, det, c1, c2 = self._terms(x)
+        return -jnp.stack([m22 * c1 - m12 * c2, -m12 * c1 + m11 * c2]) / det
+
+    def G(self, x):
+        m11, m12, m22, det, _, _ = self._terms(x)
+        return self.direction_sign * jnp.array([[m22, -m12], [-m12, m11]]) / det
+
+    def highest_derivative(self, x, u):
+        """``M^{-1} (sign * u - C q')`` written out in scalars (the same as ``F + G u``)."""
+        m11, m12, m22, det, c1, c2 = self._terms(x)
+        w1 = self.direction_sign * u[0] - c1
+        w2 = self.direction_sign * u[1] - c2
+        return jnp.stack([m22 * w1 - m12 * w2, -m12 * w1 + m11 * w2]) / det

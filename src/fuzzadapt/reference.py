@@ -1,0 +1,63 @@
+"""Desired trajectories y_d(t) and their derivatives (Assumption 1).
+
+A reference gives ``y_d(t)`` as a function of time; :func:`derivatives` differentiates it with
+nested forward-mode ``jax.jvp`` up to the order the controller needs (``r_i``), so any smooth JAX
+function can be a reference.
+"""
+
+import jax
+import jax.numpy as jnp
+
+from ._pytree import pytree_dataclass, static
+from ._validate import as_vector, require
+
+__all__ = ["Sinusoid", "FunctionReference", "derivatives", "desired_state"]
+
+
+@pytree_dataclass
+class Sinusoid:
+    """``y_di(t) = offset_i + amplitude_i sin(omega_i t + phase_i)``. The paper's ``y_d = sin t``."""
+
+    amplitude: jnp.ndarray
+    omega: jnp.ndarray
+    phase: jnp.ndarray
+    offset: jnp.ndarray
+    size: int = static(default=None)
+
+    def __post_init__(self):
+        size = self.size if self.size is not None else int(jnp.size(jnp.asarray(self.amplitude)))
+        for n in ("amplitude", "omega", "phase", "offset"):
+            object.__setattr__(self, n, as_vector(n, getattr(self, n), size))
+        require(self.omega >= 0, "`omega` must be >= 0")
+        object.__setattr__(self, "size", size)
+
+    def __call__(self, t):
+        return self.offset + self.amplitude * jnp.sin(self.omega * t + self.phase)
+
+
+@pytree_dataclass
+class FunctionReference:
+    """Any smooth function ``fn(t) -> (p,)`` written with ``jax.numpy`` (must be hashable)."""
+
+    fn: object = static()
+
+    def __call__(self, t):
+        return jnp.asarray(self.fn(t), dtype=float)
+
+
+def derivatives(reference, t, order):
+    """``[y_d(t), y_d'(t), ..., y_d^(order)(t)]``, shape ``(order + 1, p)``."""
+    funcs = [reference]
+    for _ in range(order):
+        prev = funcs[-1]
+        funcs.append(lambda s, prev=prev: jax.jvp(prev, (s,), (jnp.ones_like(s),))[1])
+    t = jnp.asarray(t, dtype=float)
+    return jnp.stack([f(t) for f in funcs])
+
+
+def desired_state(ref_derivs, relative_degrees):
+    """Stack ``x_d = [x_d1; ...; x_dp]`` with ``x_di = [y_di, ..., y_di^(r_i - 1)]`` and return
+    ``(x_d, y_d^(r))`` where ``y_d^(r)_i = y_di^(r_i)`` (eq. 19)."""
+    xd = jnp.concatenate([ref_derivs[:r, i] for i, r in enumerate(relative_degrees)])
+    ydr = jnp.stack([ref_derivs[r, i] for i, r in enumerate(relative_degrees)])
+    return xd, ydr

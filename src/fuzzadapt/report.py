@@ -1,0 +1,85 @@
+"""``metrics.json`` and ``report.md`` for the reproduction of the paper's figures."""
+
+import json
+from pathlib import Path
+
+from .metrics import paper_metrics
+from .simulation.result import atomic_write
+
+__all__ = ["CLAIMS", "reproduction_metrics", "write_metrics", "write_report"]
+
+# What the paper's figures show, and the project's measurable reading of it (issue thresholds).
+CLAIMS = {
+    "robot-deadzone": ("Fig. 1: errors bounded and converging to zero; v bounded",
+                       {"e0": 0.5, "max_e": 3e-3, "max_edot": 3e-2, "max_v": 30.0}),
+    "robot-backlash": ("Fig. 2: errors bounded and converging to zero; v bounded",
+                       {"e0": 0.5, "max_e": 3e-3, "max_edot": 3e-2, "max_v": 30.0}),
+    "delay-deadzone": ("Fig. 3: errors bounded and converging to zero; v bounded",
+                       {"e0": 0.5, "max_e": 6e-3, "max_edot": 8e-2, "max_v": 80.0}),
+    "delay-backlash": ("Fig. 4: errors bounded and converging to zero; v bounded",
+                       {"e0": 0.5, "max_e": 6e-3, "max_edot": 8e-2, "max_v": 80.0}),
+}
+
+
+def reproduction_metrics(runs):
+    """``{name: metrics}`` for ``runs = {name: (scenario, result)}``, with the run settings."""
+    out = {}
+    for name, (scenario, result) in runs.items():
+        m = paper_metrics(result)
+        m["dt"] = result.dt
+        m["figure"] = scenario.figure
+        m["timing"] = {k: round(v, 4) if isinstance(v, float) else v for k, v in result.timing.items()}
+        out[name] = m
+    return out
+
+
+def write_metrics(metrics, path):
+    atomic_write(path, lambda tmp: Path(tmp).write_text(json.dumps(metrics, indent=2) + "\n"))
+
+
+def _fmt(values):
+    return ", ".join(f"{v:.3g}" for v in values)
+
+
+def _verdict(value, bound, exact=False):
+    if exact:
+        return "yes" if all(abs(v - bound) < 1e-9 for v in value) else "no"
+    return "yes" if all(v <= bound for v in value) else "no"
+
+
+def write_report(metrics, path, extra_sections=()):
+    """A table of the measured metrics beside the paper's claims."""
+    lines = [
+        "# Reproduction of the paper's simulations",
+        "",
+        "Each row is one scenario run as shipped (the paper's parameters, dt and horizon from the file).",
+        "Errors are e_i = y_di - y_i; windows: errors over [5, 10] s, control over [0.5, 10] s (panel (d)).",
+        "",
+        "| scenario | figure | paper's claim | success | abs(e_i(0)) | max abs(e_i), 5-10 s | max abs(e_i'), 5-10 s | max abs(v_i), 0.5-10 s | within thresholds |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name, m in metrics.items():
+        claim, thr = CLAIMS.get(name, ("", {}))
+        if m["success"] and thr:
+            ok = all([
+                _verdict(m["e0"], thr["e0"], exact=True), _verdict(m["max_e"], thr["max_e"]),
+                _verdict(m["max_edot"], thr["max_edot"]), _verdict(m["max_v"], thr["max_v"]),
+            ])
+            verdict = ("yes" if ok else "no") + f" (e0 = {thr['e0']}, e <= {thr['max_e']:g}, e' <= {thr['max_edot']:g}, v <= {thr['max_v']:g})"
+        else:
+            verdict = "no: " + m["message"] if not m["success"] else "-"
+        lines.append(
+            f"| {name} | {m.get('figure') or '-'} | {claim} | {m['success']} | {_fmt(m['e0'])} | {_fmt(m['max_e'])} | "
+            f"{_fmt(m['max_edot'])} | {_fmt(m['max_v'])} | {verdict} |"
+        )
+    lines += ["", "Run settings and adaptive states:", "",
+              "| scenario | dt [s] | final zeta | final k0 | compile [s] | run [s] |", "|---|---|---|---|---|---|"]
+    for name, m in metrics.items():
+        lines.append(
+            f"| {name} | {m['dt']:g} | {m.get('zeta_final', float('nan')):.4g} | {_fmt(m.get('k0_final', []))} | "
+            f"{m['timing'].get('compile_s', 0):.2f} | {m['timing'].get('run_s', 0):.2f} |"
+        )
+    for section in extra_sections:
+        lines += [""] + list(section)
+    text = "\n".join(lines) + "\n"
+    atomic_write(path, lambda tmp: Path(tmp).write_text(text))

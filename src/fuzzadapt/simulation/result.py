@@ -1,0 +1,152 @@
+"""The result of a closed-loop run, in python-control's manner (``t``, ``x``, ``y``, ``u``,
+``success``, ``message``) with the paper's signals."""
+
+import dataclasses
+import os
+import tempfile
+
+import numpy as np
+
+from ..errors import DivergenceError
+from ..tracking import offsets
+
+__all__ = ["SimulationResult", "atomic_write"]
+
+
+def atomic_write(path, write):
+    """Call ``write(tmp_path)`` then move the file into place, so no half-written file is left."""
+    path = os.fspath(path)
+    directory = os.path.dirname(os.path.abspath(path))
+    os.makedirs(directory, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=directory, prefix=".tmp-", suffix=os.path.splitext(path)[1])
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+
+
+@dataclasses.dataclass(frozen=True)
+class SimulationResult:
+    """Recorded samples of a run (one row per record, time ``t``).
+
+    Attributes
+    ----------
+    t : (K,)
+    x, xd : (K, n)
+        Plant state and desired state ``[y_di, ..., y_di^(r_i - 1)]`` stacked per subsystem.
+    v, u : (K, p)
+        Controller output (actuator input) and actuator output.
+    S : (K, p)
+        Filtered errors (eq. 10).
+    signals : dict
+        Further recorded signals: ``zeta``, ``N``, ``k0``, ``theta_norm`` and, where they exist,
+        ``k2``, ``W_norm``, ``tau``.
+    success, message
+        ``success`` is False when the run diverged; ``message`` names the time and quantity.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    xd: np.ndarray
+    v: np.ndarray
+    u: np.ndarray
+    S: np.ndarray
+    signals: dict
+    relative_degrees: tuple
+    success: bool
+    message: str
+    dt: float
+    timing: dict
+
+    @classmethod
+    def from_record(cls, record, relative_degrees, success, message, dt, timing):
+        record = {k: np.asarray(v) for k, v in record.items()}
+        core = {k: record.pop(k) for k in ("t", "x", "xd", "v", "u", "S")}
+        return cls(**core, signals=record, relative_degrees=tuple(relative_degrees), success=bool(success),
+                   message=message, dt=float(dt), timing=dict(timing))
+
+    @property
+    def p(self):
+        return len(self.relative_degrees)
+
+    @property
+    def y(self):
+        return self.x[:, list(offsets(self.relative_degrees))]
+
+    @property
+    def yd(self):
+        return self.xd[:, list(offsets(self.relative_degrees))]
+
+    @property
+    def E(self):
+        """``E = x_d - x``: the errors and their derivatives, stacked per subsystem (eq. 12)."""
+        return self.xd - self.x
+
+    @property
+    def e(self):
+        """Tracking errors ``e_i = y_di - y_i`` (eq. 3), shape (K, p)."""
+        return self.yd - self.y
+
+    def error_derivative(self, i, order):
+        """``e_i^(order)`` (``i`` 0-based, ``order < r_i``)."""
+        return self.E[:, offsets(self.relative_degrees)[i] + order]
+
+    @property
+    def zeta(self):
+        return self.signals.get("zeta")
+
+    @property
+    def N(self):
+        return self.signals.get("N")
+
+    def window(self, t_start, t_end=np.inf):
+        """Boolean mask of the samples with ``t_start <= t <= t_end``."""
+        return (self.t >= t_start - 1e-12) & (self.t <= t_end + 1e-12)
+
+    def raise_for_status(self):
+        """Raise :class:`DivergenceError` if the run diverged."""
+        if not self.success:
+            raise DivergenceError(self.message)
+
+    def columns(self):
+        """Named columns in the documented CSV order."""
+        cols = {"t": self.t}
+        p = self.p
+        for i in range(p):
+            cols[f"y{i + 1}"] = self.y[:, i]
+        for i in range(p):
+            cols[f"yd{i + 1}"] = self.yd[:, i]
+        for i in range(p):
+            cols[f"e{i + 1}"] = self.e[:, i]
+        for i, r in enumerate(self.relative_degrees):
+            for j in range(1, r):
+                cols[f"e{i + 1}_d{j}"] = self.error_derivative(i, j)
+        for name, arr in (("S", self.S), ("v", self.v), ("u", self.u)):
+            for i in range(p):
+                cols[f"{name}{i + 1}"] = arr[:, i]
+        if "zeta" in self.signals:
+            cols["zeta"] = self.signals["zeta"]
+            cols["N"] = self.signals["N"]
+        if "tau" in self.signals:
+            for i in range(p):
+                cols[f"tau{i + 1}"] = self.signals["tau"][:, i]
+        if "k2" in self.signals:
+            for i in range(p):
+                cols[f"k2_{i + 1}"] = self.signals["k2"][:, i]
+        return cols
+
+    def to_csv(self, path):
+        """Write the named columns, one row per record (atomic)."""
+        cols = self.columns()
+        data = np.column_stack(list(cols.values()))
+        atomic_write(path, lambda tmp: np.savetxt(tmp, data, delimiter=",", header=",".join(cols), comments="", fmt="%.10g"))
+
+    def to_npz(self, path):
+        """Every recorded array, uncompressed NumPy format (atomic)."""
+        arrays = {"t": self.t, "x": self.x, "xd": self.xd, "v": self.v, "u": self.u, "S": self.S}
+        arrays |= {k: v for k, v in self.signals.items()}
+        atomic_write(path, lambda tmp: np.savez(tmp, **arrays))
