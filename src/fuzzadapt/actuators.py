@@ -14,7 +14,7 @@ from ._pytree import pytree_dataclass, static
 from ._validate import as_vector, require
 from .errors import ConfigError
 
-__all__ = ["DeadZone", "BacklashLikeHysteresis", "Decomposition", "backlash_update"]
+__all__ = ["IdealActuator", "DeadZone", "BacklashLikeHysteresis", "Decomposition", "backlash_update"]
 
 
 @pytree_dataclass
@@ -23,6 +23,22 @@ class Decomposition:
 
     b: jnp.ndarray
     d_star: jnp.ndarray
+
+
+@pytree_dataclass
+class IdealActuator:
+    """``u = v``: no actuator nonlinearity (b = 1, d* = 0 in eq. 21)."""
+
+    size: int = static()
+
+    def initial_state(self):
+        return ()
+
+    def __call__(self, state, v):
+        return v, state
+
+    def decomposition(self):
+        return Decomposition(b=jnp.ones(self.size), d_star=jnp.zeros(self.size))
 
 
 @pytree_dataclass

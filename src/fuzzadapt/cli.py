@@ -103,13 +103,23 @@ def reproduce(out, only):
         _write_run(spec, result, out)
         runs[name] = (spec, result)
     metrics = reproduction_metrics(runs)
+    sections = []
+    delayed = [n for n, spec in specs.items() if spec.delay is not None]
+    if delayed:
+        from .sensitivity import delay_sensitivity, sensitivity_section
+
+        click.echo(f"sensitivity of {', '.join(delayed)} to the delays and x(0) ...", err=True)
+        rows = delay_sensitivity(delayed)
+        metrics["delay_sensitivity"] = rows
+        sections.append(sensitivity_section(rows))
     write_metrics(metrics, out / "metrics.json")
-    write_report(metrics, out / "report.md")
-    for name, m in metrics.items():
+    write_report({k: v for k, v in metrics.items() if k != "delay_sensitivity"}, out / "report.md", sections)
+    for name in runs:
+        m = metrics[name]
         click.echo(f"{name:16s} success={m['success']} max|e|={_short(m['max_e'])} max|e'|={_short(m['max_edot'])} "
                    f"max|v|={_short(m['max_v'])}")
     click.echo(f"wrote {out}/report.md")
-    if not all(m["success"] for m in metrics.values()):
+    if not all(metrics[name]["success"] for name in runs):
         sys.exit(1)
 
 

@@ -3,6 +3,7 @@
 - :class:`NussbaumController`: controller 1, eqs. (38)-(41), unknown control direction.
 - :class:`KnownDirectionController`: its known-direction form, Remark 4, eqs. (49)-(51).
 - :class:`DelayController`: controller 2, eqs. (63)-(68), for plants with state delays.
+- :class:`OpenLoop`: a constant input, for open-loop checks.
 
 Each is a frozen pytree; ``controller(x, xd, state)`` returns the control ``v`` and the state's
 time derivative, ``controller.advance`` takes the Euler step, and ``controller.observe`` gives the
@@ -15,6 +16,7 @@ from .modifications import Modifications
 from .nussbaum_controller import NussbaumController
 from .known_direction import KnownDirectionController
 from .delay_controller import DelayController
+from .open_loop import OpenLoop
 
 __all__ = [
     "FuzzyApproximator",
@@ -24,4 +26,5 @@ __all__ = [
     "NussbaumController",
     "KnownDirectionController",
     "DelayController",
+    "OpenLoop",
 ]

@@ -1,6 +1,7 @@
 """Plants of the class (1)-(2): ``y^(r) = F(x) + G(x) u + H_tau(x_tau)``."""
 
+from .academic import AcademicDelayPlant
 from .base import FunctionPlant, chain_derivative
 from .robot import TwoLinkRobot
 
-__all__ = ["FunctionPlant", "TwoLinkRobot", "chain_derivative"]
+__all__ = ["AcademicDelayPlant", "FunctionPlant", "TwoLinkRobot", "chain_derivative"]

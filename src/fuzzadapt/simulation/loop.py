@@ -85,12 +85,8 @@ def _delayed_rk4(system, hist, k, t0, dt, t, x, u):
     rdeg = plant.relative_degrees
 
     def x_tau(c, slope):
-        taus = delay(t + c * dt)
-        parts = []
-        for i, (o, r) in enumerate(zip(offsets(rdeg), rdeg)):
-            value = history.read(hist, k, k + c - taus[i] / dt, x, slope, phi, t0, dt)
-            parts.append(value[o:o + r])
-        return jnp.concatenate(parts)
+        values = history.read(hist, k, k + c - delay(t + c * dt) / dt, x, slope, phi, t0, dt)
+        return jnp.concatenate([values[i, o:o + r] for i, (o, r) in enumerate(zip(offsets(rdeg), rdeg))])
 
     k1 = plant.derivative(x, u, x_tau(0.0, jnp.zeros_like(x)))
     f = lambda c, y: plant.derivative(y, u, x_tau(c, k1))  # noqa: E731
@@ -98,9 +94,7 @@ def _delayed_rk4(system, hist, k, t0, dt, t, x, u):
     k3 = f(0.5, x + 0.5 * dt * k2)
     k4 = f(1.0, x + dt * k3)
     x_new = x + (dt / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
-    hist = history.store_slope(hist, k, k1)
-    hist = history.store_point(hist, k + 1, x_new, k4)
-    return x_new, hist
+    return x_new, history.store(hist, k, x, k1, k4)
 
 
 def _desired(system, t):
@@ -230,10 +224,7 @@ def initial_carry(system, x0, t0, dt, t_final):
         from ..delays import check_delays
 
         tau_max = check_delays(system.delay, t0, t_final, dt)
-        hist = history.empty(history.history_size(tau_max, dt), n)
-        phi = system.initial_function
-        left = jax.jvp(phi, (jnp.asarray(t0, dtype=float),), (jnp.asarray(1.0),))[1]
-        carry["history"] = history.store_point(hist, 0, x0, left)
+        carry["history"] = history.empty(history.history_size(tau_max, dt), n)
     # strong types throughout, so the carry a chunk returns has the avals it was given (one compile)
     return jax.tree_util.tree_map(lambda a: jnp.array(a, dtype=jnp.asarray(a).dtype), carry)
 

@@ -1,0 +1,181 @@
+"""Benchmark of the sampled-data closed loop against a plain NumPy loop of the same law.
+
+Prints, for a shipped scenario (default ``robot-deadzone``) over ``--t-final`` seconds (default 10)
+at dt = 1e-4 s: the compile time, the median run time (compilation excluded), the cost per
+closed-loop sample, and
+
+* for ``robot-deadzone``: the ratio against ``numpy_reference.simulate`` (the same law, timed over
+  ``--numpy-t-final`` seconds in the same process and scaled per sample), and a cross-check that
+  the two agree (max |x_jax - x_numpy| over the NumPy horizon on the common 1 ms record grid);
+* for another scenario: the same JAX figures for ``robot-deadzone`` in the same process, and the
+  ratio of the two per-sample costs.
+
+Run:  python benchmarks/bench_simulate.py [--scenario NAME] [--repeats N]
+"""
+
+import argparse
+import os
+import platform
+import statistics
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import jax  # noqa: E402
+
+from fuzzadapt.config import build, load_scenario  # noqa: E402
+from fuzzadapt.simulation import simulate  # noqa: E402
+
+import numpy_reference  # noqa: E402
+
+BASELINE = "robot-deadzone"
+DT = 1.0e-4
+RECORD_DT = 1.0e-3
+AGREEMENT_TOL = 1.0e-6
+
+
+def time_jax(name, t_final, repeats):
+    """First call (compiles) then ``repeats`` timed calls; returns figures and the last result."""
+    system, x0 = build(load_scenario(name))
+    n_samples = int(round(t_final / DT))
+    first = simulate(system, x0, t_final=t_final, dt=DT, record_dt=RECORD_DT, progress=False)
+    runs, compile_again, result = [], [], first
+    for _ in range(repeats):
+        result = simulate(system, x0, t_final=t_final, dt=DT, record_dt=RECORD_DT, progress=False)
+        runs.append(result.timing["run_s"])
+        compile_again.append(result.timing["compile_s"])
+    run_s = statistics.median(runs)
+    return {
+        "name": name,
+        "t_final": t_final,
+        "samples": n_samples,
+        "compile_s": first.timing["compile_s"],
+        "first_run_s": first.timing["run_s"],
+        "recompile_s": max(compile_again),
+        "run_s": run_s,
+        "run_min_s": min(runs),
+        "run_max_s": max(runs),
+        "us_per_sample": 1e6 * run_s / n_samples,
+        "success": result.success,
+        "message": result.message,
+        "result": result,
+    }
+
+
+def time_numpy(t_final, repeats):
+    n_samples = int(round(t_final / DT))
+    stride = int(round(RECORD_DT / DT))
+    runs, out = [], None
+    for _ in range(repeats):
+        start = time.perf_counter()
+        out = numpy_reference.simulate(t_final, dt=DT, record_every=stride)
+        runs.append(time.perf_counter() - start)
+    run_s = statistics.median(runs)
+    return {
+        "t_final": t_final,
+        "samples": n_samples,
+        "run_s": run_s,
+        "run_min_s": min(runs),
+        "run_max_s": max(runs),
+        "us_per_sample": 1e6 * run_s / n_samples,
+        "out": out,
+    }
+
+
+def agreement(result, ref):
+    """Max |x_jax - x_numpy| (and v, u, zeta) on the common record grid of the NumPy run."""
+    t_ref = ref["t"]
+    idx = np.rint(t_ref / RECORD_DT).astype(int)
+    if idx[-1] >= result.t.size:
+        raise RuntimeError("the JAX record is shorter than the NumPy one (did the JAX run diverge?)")
+    if np.max(np.abs(result.t[idx] - t_ref)) > 1e-12:
+        raise RuntimeError("record grids do not line up")
+    dx = np.abs(result.x[idx] - ref["x"])
+    per_row = dx.max(axis=1)
+    worst = int(np.argmax(per_row))
+    return {
+        "x": float(dx.max()),
+        "x_at": float(t_ref[worst]),
+        "v": float(np.abs(result.v[idx] - ref["v"]).max()),
+        "u": float(np.abs(result.u[idx] - ref["u"]).max()),
+        "zeta": float(np.abs(result.signals["zeta"][idx] - ref["zeta"]).max()),
+        "rows": int(idx.size),
+    }
+
+
+def jax_rows(fig):
+    status = "ok" if fig["success"] else f"FAILED: {fig['message']}"
+    return [
+        (f"JAX  {fig['name']}", f"{fig['t_final']:g} s = {fig['samples']:,} samples", status),
+        ("  compile (first call)", f"{fig['compile_s']:.3f} s", f"first run {fig['first_run_s']:.3f} s"),
+        ("  compile (later calls)", f"{fig['recompile_s']:.4f} s", "cache hit"),
+        ("  run, median", f"{fig['run_s']:.3f} s", f"min {fig['run_min_s']:.3f}, max {fig['run_max_s']:.3f}"),
+        ("  per sample", f"{fig['us_per_sample']:.2f} us", f"{1e6 / fig['us_per_sample'] / 1e3:.0f} k samples/s"),
+    ]
+
+
+def print_table(rows):
+    w0 = max(len(r[0]) for r in rows)
+    w1 = max(len(r[1]) for r in rows)
+    for a, b, c in rows:
+        print(f"{a:<{w0}}  {b:>{w1}}  {c}".rstrip())
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenario", default=BASELINE, help=f"shipped scenario (default {BASELINE})")
+    parser.add_argument("--repeats", type=int, default=5, help="timed JAX runs after the first (default 5)")
+    parser.add_argument("--numpy-repeats", type=int, default=3, help="timed NumPy runs (default 3)")
+    parser.add_argument("--t-final", type=float, default=10.0, help="JAX horizon in s (default 10)")
+    parser.add_argument("--numpy-t-final", type=float, default=0.5, help="NumPy horizon in s (default 0.5)")
+    args = parser.parse_args(argv)
+    if args.repeats < 1 or args.numpy_repeats < 1:
+        parser.error("--repeats and --numpy-repeats must be at least 1")
+
+    dev = jax.devices()[0]
+    print(f"fuzzadapt closed-loop benchmark: dt = {DT:g} s, record every {RECORD_DT:g} s")
+    print(f"jax {jax.__version__} on {dev.platform} ({getattr(dev, 'device_kind', '?')}), "
+          f"x64 = {jax.config.jax_enable_x64}, numpy {np.__version__}, python {platform.python_version()}, "
+          f"{os.cpu_count()} CPUs")
+    print(f"JAX: 1 compiling call, then median of {args.repeats}; NumPy: median of {args.numpy_repeats}")
+    print()
+
+    target = time_jax(args.scenario, args.t_final, args.repeats)
+    rows = jax_rows(target)
+
+    if args.scenario == BASELINE:
+        ref = time_numpy(args.numpy_t_final, args.numpy_repeats)
+        ratio = ref["us_per_sample"] / target["us_per_sample"]
+        numpy_full_s = 1e-6 * ref["us_per_sample"] * target["samples"]
+        jax_full_s = target["compile_s"] + target["run_s"]
+        rows += [
+            (f"NumPy loop  {BASELINE}", f"{ref['t_final']:g} s = {ref['samples']:,} samples", ""),
+            ("  run, median", f"{ref['run_s']:.3f} s", f"min {ref['run_min_s']:.3f}, max {ref['run_max_s']:.3f}"),
+            ("  per sample", f"{ref['us_per_sample']:.2f} us", f"{1e6 / ref['us_per_sample'] / 1e3:.1f} k samples/s"),
+            ("speed-up (NumPy / JAX, per sample)", f"{ratio:.1f}x", ""),
+            (f"  incl. compile, {target['t_final']:g} s run", f"{numpy_full_s / jax_full_s:.1f}x",
+             "NumPy extrapolated to the JAX horizon"),
+        ]
+        print_table(rows)
+        print()
+        agr = agreement(target["result"], ref["out"])
+        verdict = "agree" if agr["x"] < AGREEMENT_TOL else f"DISAGREE (tolerance {AGREEMENT_TOL:g})"
+        print(f"cross-check over [0, {ref['t_final']:g}] s ({agr['rows']} records): "
+              f"max |x_jax - x_numpy| = {agr['x']:.3e} (at t = {agr['x_at']:.3f} s) -> {verdict}")
+        print(f"  max |v| diff {agr['v']:.3e}, |u| diff {agr['u']:.3e}, |zeta| diff {agr['zeta']:.3e}")
+        return 0 if agr["x"] < AGREEMENT_TOL else 1
+
+    base = time_jax(BASELINE, args.t_final, args.repeats)
+    rows += jax_rows(base)
+    rows.append((f"per-sample cost {args.scenario} / {BASELINE}",
+                 f"{target['us_per_sample'] / base['us_per_sample']:.2f}x", ""))
+    print_table(rows)
+    print(f"(the NumPy baseline exists only for {BASELINE}; run without --scenario for it)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,51 @@
+"""The academic MIMO time-delay plant of Example 2, eq. (81).
+
+    x11' = x12
+    x12' = x21 - 0.3 sin(x11 x12) + x12^2 + (2 + cos x11) u1 + (1 + x21^2) u2
+           + 0.2 x11(t - tau1) sin(x11(t - tau1))
+    x21' = x22
+    x22' = x22^2 + x11 + x12^2 - u1 + (1 + x21^2) u2 + 0.3 x21(t - tau2)
+
+written as (82), ``y'' = F(x) + G(x) u + H_tau(x_tau)``. The leading minors of G are
+``2 + cos x11 > 0`` and ``(1 + x21^2)(3 + cos x11) > 0``, so D = I; ``direction_sign = -1``
+reverses it (``G -> -G``).
+"""
+
+import jax.numpy as jnp
+
+from .._pytree import pytree_dataclass, static
+from .._validate import require
+from .base import PlantMixin
+
+__all__ = ["AcademicDelayPlant"]
+
+
+@pytree_dataclass
+class AcademicDelayPlant(PlantMixin):
+    """Eq. (81). State ``x = [x11, x12, x21, x22]``, outputs ``y = [x11, x21]``."""
+
+    direction_sign: float = static(default=1.0)
+    relative_degrees: tuple = static(default=(2, 2))
+    has_delay = True
+
+    def __post_init__(self):
+        require(self.direction_sign in (1.0, -1.0), f"`direction_sign` must be +1 or -1, got {self.direction_sign}")
+
+    def F(self, x):
+        x11, x12, x21, x22 = x[0], x[1], x[2], x[3]
+        return jnp.stack([x21 - 0.3 * jnp.sin(x11 * x12) + x12**2, x22**2 + x11 + x12**2])
+
+    def G(self, x):
+        g = 1.0 + x[2] ** 2
+        return self.direction_sign * jnp.array([[2.0 + jnp.cos(x[0]), g], [-1.0, g]])
+
+    def highest_derivative(self, x, u):
+        """``F + G u`` in scalars."""
+        g1, g2 = 2.0 + jnp.cos(x[0]), 1.0 + x[2] ** 2
+        s = self.direction_sign
+        f = self.F(x)
+        return f + s * jnp.stack([g1 * u[0] + g2 * u[1], -u[0] + g2 * u[1]])
+
+    def H(self, x_tau):
+        """``H_tau`` of (82): ``[0.2 x11(t-tau1) sin x11(t-tau1), 0.3 x21(t-tau2)]``."""
+        return jnp.stack([0.2 * x_tau[0] * jnp.sin(x_tau[0]), 0.3 * x_tau[2]])
