@@ -10,6 +10,9 @@ closed-loop sample, and
 * for another scenario: the same JAX figures for ``robot-deadzone`` in the same process, and the
   ratio of the two per-sample costs.
 
+* for a delayed scenario, also the same loop with the history bypassed (H evaluated at the
+  current state), and the ratio: what the delay buffer costs per sample.
+
 Run:  python benchmarks/bench_simulate.py [--scenario NAME] [--repeats N]
 """
 
@@ -26,8 +29,10 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import jax  # noqa: E402
 
+from fuzzadapt._pytree import pytree_dataclass  # noqa: E402
 from fuzzadapt.config import build, load_scenario  # noqa: E402
-from fuzzadapt.simulation import simulate  # noqa: E402
+from fuzzadapt.plants.base import PlantMixin  # noqa: E402
+from fuzzadapt.simulation import ClosedLoop, simulate  # noqa: E402
 
 import numpy_reference  # noqa: E402
 
@@ -37,9 +42,35 @@ RECORD_DT = 1.0e-3
 AGREEMENT_TOL = 1.0e-6
 
 
-def time_jax(name, t_final, repeats):
+@pytree_dataclass
+class HistoryBypassed(PlantMixin):
+    """The same delayed plant with H evaluated at the current state: no history buffer is read.
+
+    Used only to measure what the delay buffer itself costs per sample (same plant, same
+    controller, same arithmetic but the buffer reads and writes).
+    """
+
+    plant: object
+    has_delay = False
+
+    @property
+    def relative_degrees(self):
+        return self.plant.relative_degrees
+
+    def highest_derivative(self, x, u):
+        return self.plant.highest_derivative(x, u) + self.plant.H(x)
+
+
+def bypass_history(system):
+    return ClosedLoop(HistoryBypassed(system.plant), system.actuator, system.controller, system.reference)
+
+
+def time_jax(name, t_final, repeats, transform=None, label=None):
     """First call (compiles) then ``repeats`` timed calls; returns figures and the last result."""
     system, x0 = build(load_scenario(name))
+    if transform is not None:
+        system = transform(system)
+    name = label or name
     n_samples = int(round(t_final / DT))
     first = simulate(system, x0, t_final=t_final, dt=DT, record_dt=RECORD_DT, progress=False)
     runs, compile_again, result = [], [], first
@@ -171,7 +202,13 @@ def main(argv=None):
     base = time_jax(BASELINE, args.t_final, args.repeats)
     rows += jax_rows(base)
     rows.append((f"per-sample cost {args.scenario} / {BASELINE}",
-                 f"{target['us_per_sample'] / base['us_per_sample']:.2f}x", ""))
+                 f"{target['us_per_sample'] / base['us_per_sample']:.2f}x", "other plant and controller"))
+    if load_scenario(args.scenario).delay is not None:
+        bypassed = time_jax(args.scenario, args.t_final, args.repeats, bypass_history,
+                            f"{args.scenario}, history bypassed (H at the current state)")
+        rows += jax_rows(bypassed)
+        rows.append(("delay buffer cost (delayed / bypassed, per sample)",
+                     f"{target['us_per_sample'] / bypassed['us_per_sample']:.2f}x", "target <= 1.5x"))
     print_table(rows)
     print(f"(the NumPy baseline exists only for {BASELINE}; run without --scenario for it)")
     return 0

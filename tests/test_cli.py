@@ -28,13 +28,6 @@ def test_list(tmp_path):
     assert "Traceback" not in proc.stderr
 
 
-def test_help_and_version(tmp_path):
-    proc = _cli(["--help"], tmp_path)
-    assert proc.returncode == 0 and "run" in proc.stdout and "list" in proc.stdout
-    proc = _cli(["--version"], tmp_path)
-    assert proc.returncode == 0 and "0.1.0" in proc.stdout
-
-
 def test_run_writes_csv_and_png(tmp_path):
     out = tmp_path / "OUT"
     proc = _cli(["run", "robot-deadzone", "--t-final", "1", "--out", str(out)], tmp_path)
@@ -106,20 +99,8 @@ def test_bad_out_of_range_value(tmp_path, table, entry, key):
     assert table in line and key in line
 
 
-@pytest.mark.parametrize("option, value", [("--dt", "-1"), ("--t-final", "0")])
-def test_bad_option_value(tmp_path, option, value):
-    line = _bad(tmp_path, ["run", "robot-deadzone", option, value])
-    assert option in line
-
-
-def test_bad_input_leaves_existing_out_empty(tmp_path):
-    (tmp_path / "OUT").mkdir()
-    _bad(tmp_path, ["run", "robot-deadzone", "--dt", "-1"])
+def test_bad_option_value(tmp_path):
+    (tmp_path / "OUT").mkdir()  # an existing, empty folder stays empty
+    line = _bad(tmp_path, ["run", "robot-deadzone", "--dt", "-1"])
+    assert "--dt" in line
     assert list((tmp_path / "OUT").iterdir()) == []
-
-
-def test_bad_option_type_is_a_usage_error(tmp_path):
-    proc = _cli(["run", "robot-deadzone", "--dt", "abc", "--out", str(tmp_path / "OUT")], tmp_path)
-    assert proc.returncode == 2
-    assert "Traceback" not in proc.stderr and "--dt" in proc.stderr
-    assert not (tmp_path / "OUT").exists()

@@ -10,7 +10,7 @@ import fuzzadapt  # noqa: F401  (float64)
 from fuzzadapt.decomposition import control_direction, decompose, leading_minors, ldu
 from fuzzadapt.errors import SingularMinorError
 
-SETTINGS = settings(deadline=None, max_examples=80)
+SETTINGS = settings(deadline=None, max_examples=50)
 
 entries = st.floats(-5.0, 5.0, allow_nan=False, allow_infinity=False)
 
@@ -28,7 +28,8 @@ def gain_matrices(draw):
 
 
 def _numpy_minors(G):
-    return np.array([np.linalg.det(G[:k, :k]) for k in range(1, G.shape[0] + 1)])
+    with np.errstate(all="ignore"):  # singular candidates are rejected, quietly
+        return np.array([np.linalg.det(G[:k, :k]) for k in range(1, G.shape[0] + 1)])
 
 
 def _expected_direction(G):

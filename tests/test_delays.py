@@ -5,7 +5,6 @@
 - x'(t) = -2 x + sin(x(t - tau(t))) + cos t with tau = 1 + 0.5 sin t: agreement with jitcdde.
 """
 
-import functools
 import warnings
 from fractions import Fraction
 
@@ -117,21 +116,13 @@ def test_unit_delay_order_of_convergence():
     assert np.all(orders >= 3.0), (errors, orders)
 
 
-def _nonlinear_H(x_tau):
-    return jnp.sin(x_tau[:1])
-
-
-def _nonlinear_F(x, t_holder=None):
-    return -2.0 * x[:1]
-
-
 def test_time_varying_delay_agrees_with_jitcdde():
-    jitcdde = pytest.importorskip("jitcdde")
+    pytest.importorskip("jitcdde")
     symengine = pytest.importorskip("symengine")
     pytest.importorskip("sympy")
-    # x' = -2x + sin(x(t - tau(t))) + cos t: the cos t forcing enters as an open-loop input u(t)?
-    # It is time-dependent, so write it as a second state z = [sin t] carried by the plant:
-    # state [x, s, c] with s' = c, c' = -s (an exact harmonic oscillator), x' = -2x + sin(x_tau) + c.
+    # x' = -2x + sin(x(t - tau(t))) + cos t. The plant class is autonomous, so the forcing cos t
+    # comes from two more states s' = c, c' = -s (s = sin t, c = cos t):
+    # state [x, s, c], x' = -2x + sin(x_tau) + c.
     from fuzzadapt.plants.base import PlantMixin
     from fuzzadapt._pytree import pytree_dataclass, static
 
@@ -191,7 +182,7 @@ def test_history_memory_is_bounded_by_the_longest_delay():
     loop = _scalar_loop(_minus_delayed, FunctionDelay(_unit_delay))
     from fuzzadapt.simulation.loop import initial_carry
     carry = initial_carry(loop, jnp.ones(1), 0.0, 1e-3, 100.0)
-    assert carry["history"].shape == (1003, 3, 1)  # independent of the 100 s horizon
+    assert carry["history"].shape == (1004, 3, 1)  # independent of the 100 s horizon
 
 
 def test_negative_delay_is_an_error():

@@ -14,11 +14,13 @@ from fuzzadapt.fuzzy import GridBasis, partition_from_shapes, trapmf, trimf, uni
 
 SETTINGS = settings(deadline=None, max_examples=60)
 
-start = st.floats(-10.0, 10.0, allow_nan=False)
+# values rounded to 1e-6: XLA on CPU flushes subnormal floats to zero, numpy does not; a point
+# such as 1e-311 would compare "equal" to a breakpoint at 0 in JAX only
+start = st.floats(-10.0, 10.0, allow_nan=False).map(lambda v: round(v, 6))
 # a gap of exactly zero exercises the degenerate (vertical-edge) shapes
 gap = st.one_of(st.just(0.0), st.floats(1e-3, 5.0, allow_nan=False))
 # fixed sizes keep JAX from compiling a new kernel per example
-offsets = st.lists(st.floats(-1.0, 1.0, allow_nan=False), min_size=20, max_size=20)
+offsets = st.lists(st.floats(-1.0, 1.0, allow_nan=False).map(lambda v: round(v, 6)), min_size=20, max_size=20)
 
 
 def _points(breaks, offsets):
@@ -70,11 +72,11 @@ def test_trapmf_degenerate_and_breakpoints(abcd):
 
 # --- uniform partitions --------------------------------------------------------------------------
 
-interval = st.tuples(st.floats(-20.0, 20.0, allow_nan=False), st.floats(0.1, 30.0, allow_nan=False))
+interval = st.tuples(st.floats(-20.0, 20.0, allow_nan=False).map(lambda v: round(v, 6)), st.floats(0.1, 30.0, allow_nan=False))
 
 
 @SETTINGS
-@given(interval, st.integers(2, 6), st.lists(st.floats(-2.0, 3.0, allow_nan=False), min_size=20, max_size=20))
+@given(interval, st.integers(2, 6), st.lists(st.floats(-2.0, 3.0, allow_nan=False).map(lambda v: round(v, 6)), min_size=20, max_size=20))
 def test_uniform_partition_matches_shapes_and_sums_to_one(iv, n, fractions):
     lo, width = iv
     hi = lo + width

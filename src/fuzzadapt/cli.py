@@ -5,6 +5,7 @@ Exit codes: 0 success; 1 a simulation diverged (reported, outputs still written)
 """
 
 import functools
+import json
 import sys
 from pathlib import Path
 
@@ -29,12 +30,12 @@ def _bad_input(fn):
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="fuzzadapt")
-def main():
+def cli():
     """Fuzzy adaptive control of MIMO nonlinear systems with unknown dead-zone or backlash,
     unknown control direction and state delays (Boulkroune, M'Saad, Chekireb)."""
 
 
-@main.command("list")
+@cli.command("list")
 @_bad_input
 def list_cmd():
     """The shipped scenarios, one line each."""
@@ -52,7 +53,7 @@ def _write_run(scenario, result, out):
     save_figure(paper_figure(result, scenario.title or scenario.name), out / f"{scenario.name}.png")
 
 
-@main.command()
+@cli.command()
 @click.argument("scenario")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("results"), show_default=True,
               help="Folder for <name>.csv and <name>.png.")
@@ -72,15 +73,15 @@ def run(scenario, out, t_final, dt):
     spec = load_scenario(scenario)
     result = run_scenario(spec, t_final=t_final, dt=dt)
     _write_run(spec, result, out)
-    m = paper_metrics(result)
-    click.echo(f"{spec.name}: {result.message}; max|e| over [5, end] = {m['max_e']}, "
-               f"max|v| over [0.5, end] = {m['max_v']}")
+    m = paper_metrics(result, settle=min(5.0, 0.5 * float(result.t[-1])))
+    click.echo(f"{spec.name}: {result.message}; max|e| over [{m['window'][0]:g}, end] = {_short(m['max_e'])}, "
+               f"max|v| over [0.5, end] = {_short(m['max_v'])}")
     click.echo(f"wrote {out / (spec.name + '.csv')} and {out / (spec.name + '.png')}")
     if not result.success:
         sys.exit(1)
 
 
-@main.command()
+@cli.command()
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("results"), show_default=True)
 @click.option("--only", "only", multiple=True, help="Reproduce only this scenario (repeatable).")
 @_bad_input
@@ -123,8 +124,47 @@ def reproduce(out, only):
         sys.exit(1)
 
 
+@cli.command()
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("study"), show_default=True)
+@click.option("--quick", is_flag=True, help="A small grid over 20 s (under 2 minutes).")
+@click.option("--horizon", type=float, default=None, help="Seconds per run (default 120, 20 with --quick).")
+@click.option("--workers", type=int, default=None, help="Parallel processes (default: the number of cores).")
+@_bad_input
+def study(out, quick, horizon, workers):
+    """Scenario x direction x Nussbaum x robust option x dt over a long horizon: study.md, study.json,
+    outcome-map.png. An interrupted study resumes from the runs already written in OUT/runs/."""
+    from .plotting import outcome_map, save_figure
+    from .report import study_markdown
+    from .simulation.result import atomic_write
+    from .study import run_study
+
+    if workers is not None and workers < 1:
+        raise ConfigError(f"--workers must be >= 1, got {workers}")
+    rows = run_study(out, quick=quick, horizon=horizon, workers=workers)
+    horizon = rows[0]["horizon"] if rows else horizon
+    atomic_write(out / "study.json", lambda tmp: Path(tmp).write_text(json.dumps(rows, indent=1) + "\n"))
+    atomic_write(out / "study.md", lambda tmp: Path(tmp).write_text(study_markdown(rows, horizon) + "\n"))
+    save_figure(outcome_map(rows), out / "outcome-map.png")
+    bounded = sum(r["bounded"] for r in rows)
+    click.echo(f"{bounded} of {len(rows)} runs bounded over {horizon:g} s; wrote {out}/study.md, study.json, outcome-map.png")
+
+
 def _short(values):
     return "[" + ", ".join(f"{v:.3g}" for v in values) + "]"
+
+
+def main(argv=None):
+    """Entry point: click's usage errors become one line on stderr with exit code 2."""
+    try:
+        cli.main(args=argv, prog_name="fuzzadapt", standalone_mode=False)
+    except click.exceptions.Abort:
+        click.echo("fuzzadapt: aborted", err=True)
+        sys.exit(130)
+    except click.ClickException as exc:
+        click.echo(f"fuzzadapt: error: {exc.format_message()}", err=True)
+        sys.exit(exc.exit_code)
+    except click.exceptions.Exit as exc:
+        sys.exit(exc.exit_code)
 
 
 if __name__ == "__main__":  # pragma: no cover

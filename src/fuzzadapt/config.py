@@ -123,6 +123,7 @@ class ModificationsSpec(_Model):
     leak_k0: Vector = 0.0
     leak_k2: Vector = 0.0
     leak_zeta: float = Field(0.0, ge=0)
+    zeta_gain: float = Field(1.0, gt=0)
     theta_bound: float = Field(math.inf, gt=0)
 
 
@@ -175,6 +176,7 @@ class Scenario(_Model):
     reference: SinusoidReference = SinusoidReference(kind="sinusoid")
     delay: SinusoidalDelaySpec | None = None
     controller: Controller
+    source: str = Field("", exclude=True, description="where it was read from, for messages")
 
 
 # --- loading -------------------------------------------------------------------------------------
@@ -221,17 +223,25 @@ def _merge(base, override):
     return out
 
 
+def _identity(source):
+    """A name for loop detection: the shipped name, or the resolved file path."""
+    if (_scenario_dir() / f"{source}.toml").is_file():
+        return f"shipped:{source}"
+    return str(Path(source).resolve())
+
+
 def _resolve(source, seen=()):
     data, label = _read_toml(source)
+    seen = seen + (_identity(source),)
     if "base" in data:
         base = data.pop("base")
         if not isinstance(base, str):
             raise ConfigError(f"{label}: `base` must be the name or path of a scenario")
-        if base in seen:
-            raise ConfigError(f"{label}: `base` chain loops back to `{base}`")
-        if not (_scenario_dir() / f"{base}.toml").is_file():
-            base = str((Path(source).parent / base)) if Path(source).is_file() else base
-        base_data, _ = _resolve(base, seen + (source,))
+        if not (_scenario_dir() / f"{base}.toml").is_file() and Path(source).is_file():
+            base = str(Path(source).parent / base)
+        if _identity(base) in seen:
+            raise ConfigError(f"{label}: the `base` chain loops back to `{base}`")
+        base_data, _ = _resolve(base, seen)
         base_data.pop("paper", None)
         data = _merge(base_data, data)
     return data, label
@@ -265,9 +275,9 @@ _TAGS = {"two-link-robot", "academic-delay", "python", "dead-zone", "backlash", 
 
 
 def parse_scenario(data, label="scenario"):
-    """Validate a scenario given as a dict."""
+    """Validate a scenario given as a dict (``label`` names it in error messages)."""
     try:
-        return Scenario.model_validate(data)
+        return Scenario.model_validate(data | {"source": label})
     except ValidationError as exc:
         raise ConfigError(_format_errors(label, exc)) from None
 
@@ -322,7 +332,8 @@ def _controller(spec, relative_degrees):
         lam=spec.lam, k1=spec.k1, gamma1=spec.gamma1, gamma0=spec.gamma0, sigma=spec.sigma,
         approximators=_approximators(spec.fuzzy, "fuzzy"), relative_degrees=tuple(relative_degrees),
         robust=RobustTerm(spec.robust, spec.robust_width),
-        modifications=Modifications.build(p, mods.deadzone, mods.leak_k0, mods.leak_k2, mods.leak_zeta, mods.theta_bound),
+        modifications=Modifications.build(p, mods.deadzone, mods.leak_k0, mods.leak_k2, mods.leak_zeta, mods.zeta_gain,
+                                           mods.theta_bound),
     )
     if spec.kind == "nussbaum":
         return NussbaumController(**common, nussbaum=spec.nussbaum, zeta0=spec.zeta0)
@@ -341,11 +352,13 @@ def build(scenario):
     from .reference import Sinusoid
     from .simulation import ClosedLoop
 
+    where = scenario.source or scenario.name
+
     def section(name, make):
         try:
             return make()
         except ConfigError as exc:
-            raise ConfigError(f"{scenario.name}: {name}: {exc}") from None
+            raise ConfigError(f"{where}: {name}: {exc}") from None
 
     plant = section("plant", lambda: _plant(scenario.plant))
     p = plant.p
@@ -359,7 +372,7 @@ def build(scenario):
     controller = section("controller", lambda: _controller(scenario.controller, plant.relative_degrees))
     x0 = scenario.plant.x0
     if len(x0) != plant.n_states:
-        raise ConfigError(f"{scenario.name}: plant.x0: needs {plant.n_states} entries (the plant state), got {len(x0)}")
+        raise ConfigError(f"{where}: plant.x0: needs {plant.n_states} entries (the plant state), got {len(x0)}")
     delay = initial = None
     if scenario.delay is not None:
         d = scenario.delay

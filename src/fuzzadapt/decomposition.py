@@ -27,11 +27,13 @@ def ldu(G):
     p = G.shape[0]
     L = jnp.eye(p)
     A = G
+    below = jnp.arange(p)[:, None]
     for k in range(p):
         pivot = A[k, k]
         factors = jnp.where(jnp.arange(p) > k, A[:, k] / pivot, 0.0)
         L = L.at[:, k].add(factors)
-        A = A - factors[:, None] * A[k][None, :]
+        # update only the rows below k, so that a zero pivot cannot spread NaN (0 * inf) upwards
+        A = jnp.where(below > k, A - factors[:, None] * A[k][None, :], A)
     pivots = jnp.diagonal(A)
     U = A / pivots[:, None]
     return L, pivots, U
@@ -47,7 +49,8 @@ def _check_minors(pivots):
     if isinstance(pivots, jax.core.Tracer):
         return
     piv = np.asarray(pivots)
-    minors = np.cumprod(piv)
+    with np.errstate(invalid="ignore", over="ignore"):
+        minors = np.cumprod(piv)
     bad = np.flatnonzero(~np.isfinite(piv) | (minors == 0))
     if bad.size:
         k = int(bad[0]) + 1

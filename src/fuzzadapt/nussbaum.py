@@ -65,7 +65,7 @@ def nussbaum(name):
 
 def running_average(name, s):
     """``(1/s) int_0^s N(zeta) dzeta`` for each ``s > 0`` (adaptive quadrature, piecewise)."""
-    fn = NUSSBAUM_FUNCTIONS[name]
+    fn = nussbaum(name)
     f = lambda z: float(fn(z))  # noqa: E731
     s = np.atleast_1d(np.asarray(s, dtype=float))
     out = np.empty_like(s)
@@ -86,6 +86,7 @@ def check_nussbaum(name, s_max=None, samples=4000):
     ``min2 < min1 < 0``. ``s_max`` defaults to a range where the function's growth shows and
     stays finite in float64 (N3's ``exp(zeta^2)`` overflows near 26).
     """
+    nussbaum(name)
     if s_max is None:
         s_max = {"N1": 400.0, "N1-sin": 400.0, "N2": 4.0e4, "N2-sin": 4.0e4, "N3": 20.0, "N3-sin": 20.0}[name]
     s = np.linspace(s_max / samples, s_max, samples)

@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from .simulation.result import atomic_write  # noqa: E402
 
-__all__ = ["paper_figure", "save_figure"]
+__all__ = ["paper_figure", "outcome_map", "save_figure"]
 
 
 def paper_figure(result, title="", zoom_from=0.5):
@@ -39,6 +39,38 @@ def paper_figure(result, title="", zoom_from=0.5):
         ax.grid(alpha=0.3)
     status = "" if result.success else f"  [{result.message}]"
     fig.suptitle(f"{title}{status}")
+    return fig
+
+
+def outcome_map(rows, title="Outcome map"):
+    """One cell per run: rows are scenario x direction, columns option x Nussbaum x dt.
+
+    Green: bounded over the horizon (annotated with max |e| over the last 20 s); red: diverged
+    (annotated with the time).
+    """
+    import numpy as np
+
+    row_keys = sorted({(r["scenario"], r["direction"]) for r in rows}, key=lambda k: (k[0], -k[1]))
+    col_keys = sorted({(r["option"], r["nussbaum"], r["dt"]) for r in rows}, key=lambda k: (k[0], k[1], k[2]))
+    index = {(r["scenario"], r["direction"], r["option"], r["nussbaum"], r["dt"]): r for r in rows}
+    fig, ax = plt.subplots(figsize=(max(6, 0.55 * len(col_keys) + 3), 0.5 * len(row_keys) + 2.5),
+                           constrained_layout=True)
+    image = np.full((len(row_keys), len(col_keys)), np.nan)
+    for i, (sc, d) in enumerate(row_keys):
+        for j, (opt, n, dt) in enumerate(col_keys):
+            r = index.get((sc, d, opt, n, dt))
+            if r is None:
+                continue
+            good = r["bounded"] and r["max_e_last"] is not None and r["max_e_last"] <= 1e-2
+            image[i, j] = 2 if good else (1 if r["bounded"] else 0)
+            text = f"{r['max_e_last']:.0e}" if r["bounded"] and r["max_e_last"] is not None else f"{r['t_end']:.0f}s"
+            ax.text(j, i, text, ha="center", va="center", fontsize=6)
+    cmap = matplotlib.colors.ListedColormap(["#e8a0a0", "#f2e3a0", "#a8d8a0"])
+    ax.imshow(image, cmap=cmap, vmin=0, vmax=2, aspect="auto")
+    ax.set_yticks(range(len(row_keys)), [f"{sc} {'+' if d > 0 else '-'}" for sc, d in row_keys], fontsize=7)
+    ax.set_xticks(range(len(col_keys)), [f"{o}\n{n} {dt:g}" for o, n, dt in col_keys], fontsize=6, rotation=90)
+    ax.set_title(f"{title}: green bounded with max|e| <= 1e-2 over the last 20 s, yellow bounded, "
+                 "red diverged (time)", fontsize=8)
     return fig
 
 

@@ -6,7 +6,7 @@ from pathlib import Path
 from .metrics import paper_metrics
 from .simulation.result import atomic_write
 
-__all__ = ["CLAIMS", "reproduction_metrics", "write_metrics", "write_report"]
+__all__ = ["CLAIMS", "reproduction_metrics", "write_metrics", "write_report", "study_markdown"]
 
 # What the paper's figures show, and the project's measurable reading of it (issue thresholds).
 CLAIMS = {
@@ -83,3 +83,38 @@ def write_report(metrics, path, extra_sections=()):
         lines += [""] + list(section)
     text = "\n".join(lines) + "\n"
     atomic_write(path, lambda tmp: Path(tmp).write_text(text))
+
+
+def _num(x, fmt=".2e"):
+    return "-" if x is None else format(x, fmt)
+
+
+def study_markdown(rows, horizon):
+    """``study.md``: one table per robust option, a row per scenario x direction x Nussbaum x dt."""
+    lines = [
+        "# Study: the design beyond the paper's 10 seconds",
+        "",
+        f"Horizon {horizon:g} s. For each run: bounded or diverged (with the time), max |e_i| over the last "
+        "20 s, max |v_i| after the first second, the final zeta, and chattering (total variation of v per "
+        "second over the last 20 s, on the 1 kHz record).",
+        "",
+    ]
+    options = []
+    for r in rows:
+        if r["option"] not in options:
+            options.append(r["option"])
+    for option in options:
+        sub = [r for r in rows if r["option"] == option]
+        ok = sum(1 for r in sub if r["bounded"])
+        lines += [f"## option `{option}`: {ok} of {len(sub)} runs bounded", "",
+                  "| scenario | direction | N | dt [s] | outcome | max abs(e), last 20 s | max abs(v), t > 1 s | final zeta | chattering [1/s] |",
+                  "|---|---|---|---|---|---|---|---|---|"]
+        for r in sub:
+            outcome = "bounded" if r["bounded"] else f"diverged at {r['t_end']:.2f} s"
+            lines.append(
+                f"| {r['scenario']} | {'+' if r['direction'] > 0 else '-'} | {r['nussbaum']} | {r['dt']:g} | {outcome} | "
+                f"{_num(r['max_e_last'])} | {_num(r['max_v'], '.3g')} | {_num(r['zeta_final'], '.3g')} | "
+                f"{_num(r['chattering'], '.3g')} |"
+            )
+        lines.append("")
+    return "\n".join(lines)

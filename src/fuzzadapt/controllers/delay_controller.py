@@ -92,6 +92,6 @@ class DelayController(ControllerMixin):
             ),
             "k0": active * self.gamma0 * absS - mods.leak_k0 * state["k0"],
             "k2": active * self.gamma2 * S**2 - mods.leak_k2 * state["k2"],
-            "zeta": jnp.sum(active * b * S) - mods.leak_zeta * state["zeta"],
+            "zeta": mods.zeta_rate(active, b, S, state["zeta"]),
         }
         return v, dstate

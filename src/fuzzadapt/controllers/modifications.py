@@ -7,6 +7,10 @@
 - ``leak_k0``, ``leak_k2``, ``leak_zeta``: sigma-modification (Ioannou & Kokotovic 1983; Ioannou &
   Sun Sec. 8.5.2) on the gains that the paper's laws (41), (67), (68) and (39) let only grow:
   ``k0' = ... - leak_k0 k0`` and so on.
+- ``zeta_gain``: an adaptation gain gamma_zeta on the Nussbaum argument, ``zeta' = gamma_zeta *
+  (39)`` (as in Ge & Wang, IEEE TNN 2004, and most Nussbaum designs since Nussbaum 1983). It
+  leaves the proof intact: (47) becomes ``V <= c0 + (1/gamma_zeta) int (g N + 1) zeta'``, still of
+  the form of Lemma 3. 1 is the paper's law.
 - ``theta_bound``: parameter projection of each theta_i and W_i onto the ball of that radius
   (Ioannou & Sun Sec. 8.5.5, the smooth-free "radial" projection applied after each update by the
   simulator's Euler step); ``inf`` disables it.
@@ -29,6 +33,7 @@ class Modifications:
     leak_k0: jnp.ndarray
     leak_k2: jnp.ndarray
     leak_zeta: jnp.ndarray
+    zeta_gain: jnp.ndarray
     theta_bound: float = static(default=float("inf"))
 
     @classmethod
@@ -37,15 +42,21 @@ class Modifications:
         return cls.build(p)
 
     @classmethod
-    def build(cls, p, deadzone=0.0, leak_k0=0.0, leak_k2=0.0, leak_zeta=0.0, theta_bound=np.inf):
+    def build(cls, p, deadzone=0.0, leak_k0=0.0, leak_k2=0.0, leak_zeta=0.0, zeta_gain=1.0, theta_bound=np.inf):
         values = dict(deadzone=deadzone, leak_k0=leak_k0, leak_k2=leak_k2)
         arrays = {}
         for name, value in values.items():
             arrays[name] = as_vector(name, value, p)
             require(arrays[name] >= 0, f"`{name}` must be >= 0, got {np.asarray(arrays[name]).tolist()}")
         require(float(leak_zeta) >= 0, f"`leak_zeta` must be >= 0, got {leak_zeta}")
+        require(float(zeta_gain) > 0, f"`zeta_gain` must be > 0, got {zeta_gain}")
         require(float(theta_bound) > 0, f"`theta_bound` must be > 0, got {theta_bound}")
-        return cls(leak_zeta=jnp.asarray(float(leak_zeta)), theta_bound=float(theta_bound), **arrays)
+        return cls(leak_zeta=jnp.asarray(float(leak_zeta)), zeta_gain=jnp.asarray(float(zeta_gain)),
+                   theta_bound=float(theta_bound), **arrays)
+
+    def zeta_rate(self, active, b, S, zeta):
+        """The Nussbaum argument's rate: ``gamma_zeta * sum_i active_i b_i S_i - leak_zeta * zeta``."""
+        return self.zeta_gain * jnp.sum(active * b * S) - self.leak_zeta * zeta
 
     def active(self, S):
         """1 where channel i adapts (``|S_i| > deadzone_i``), else 0."""

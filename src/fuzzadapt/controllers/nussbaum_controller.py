@@ -81,6 +81,6 @@ class NussbaumController(ControllerMixin):
         dstate = {
             "theta": self._theta_laws(state["theta"], psi, S, active),
             "k0": active * self.gamma0 * jnp.abs(S) - mods.leak_k0 * state["k0"],
-            "zeta": jnp.sum(active * b * S) - mods.leak_zeta * state["zeta"],
+            "zeta": mods.zeta_rate(active, b, S, state["zeta"]),
         }
         return v, dstate

@@ -2,9 +2,11 @@
 
 Row ``j mod M`` describes the step ``[t_j, t_(j+1)]``: ``x_j``, the right slope at ``t_j`` (the
 first RK4 stage of that step) and the left slope at ``t_(j+1)`` (its last stage; the two differ
-when the held input jumps at ``t_(j+1)``). A row is written once, when its step ends, in a single
-update that depends on every read made during the step, so the buffer is updated in place.
-``M = ceil(tau_max / dt) + 3``: memory is bounded by the longest delay, not by the run length.
+when the held input jumps at ``t_(j+1)``). A row is written once, when its step ends, in an update
+that depends on every read made during the step, so the buffer is updated in place. The ring has
+``M = ceil(tau_max / dt) + 3`` rows plus a copy of row 0 at the end, so rows ``j`` and ``j + 1``
+are always adjacent and one slice reads both. Memory is bounded by the longest delay, not by the
+run length.
 
 A read at time ``s`` during the step from ``t_k`` (``s = t0 + offset dt``):
 - ``s < t0``: the initial function ``phi(s)``, exactly;
@@ -28,15 +30,19 @@ def history_size(tau_max, dt):
 
 
 def empty(size, n):
-    """An empty buffer for an ``n``-dimensional state: shape ``(size, 3, n)``."""
-    return jnp.zeros((size, 3, n))
+    """An empty ring of ``size`` rows for an ``n``-dimensional state: shape ``(size + 1, 3, n)``."""
+    return jnp.zeros((size + 1, 3, n))
 
 
 def store(hist, k, x, right_slope, left_slope_next):
     """Write the step from ``t_k``: ``x_k``, its right slope, the left slope at ``t_(k+1)``."""
+    M = hist.shape[0] - 1
     row = jnp.stack([x, right_slope, left_slope_next])
-    # lax's update (not ``.at[].set``, whose negative-index select defeats the in-place update)
-    return jax.lax.dynamic_update_index_in_dim(hist, row, k % hist.shape[0], axis=0)
+    slot = k % M
+    # lax's update (not ``.at[].set``, whose negative-index select defeats the in-place update);
+    # row 0 is mirrored at row M
+    hist = jax.lax.dynamic_update_index_in_dim(hist, row, slot, axis=0)
+    return jax.lax.dynamic_update_index_in_dim(hist, row, jnp.where(slot == 0, M, slot), axis=0)
 
 
 def read(hist, k, offset, x_k, slope_k, phi, t0, dt):
@@ -44,16 +50,16 @@ def read(hist, k, offset, x_k, slope_k, phi, t0, dt):
 
     ``offset`` is a vector of m offsets (one per delay); the result is ``(m, n)``.
     """
-    M = hist.shape[0]
+    M = hist.shape[0] - 1
     offset = jnp.atleast_1d(offset)
     j = jnp.floor(offset)
     theta = (offset - j)[..., None]
     j = j.astype(k.dtype)
-    # one dynamic slice per delay: a vector gather here compiles to a loop over the whole buffer
-    row = jnp.stack([jax.lax.dynamic_index_in_dim(hist, j[m] % M, keepdims=False) for m in range(offset.shape[0])])
-    after = jnp.stack([jax.lax.dynamic_index_in_dim(hist, (j[m] + 1) % M, keepdims=False)[0]
-                       for m in range(offset.shape[0])])
-    x_next = jnp.where((j + 1 >= k)[..., None], x_k, after)
+    # one dynamic slice (rows j and j + 1) per delay: a vector gather here compiled to a loop over
+    # the whole buffer
+    pairs = jnp.stack([jax.lax.dynamic_slice_in_dim(hist, j[m] % M, 2, axis=0) for m in range(offset.shape[0])])
+    row = pairs[:, 0]
+    x_next = jnp.where((j + 1 >= k)[..., None], x_k, pairs[:, 1, 0])
     th2 = theta * theta
     th3 = th2 * theta
     hermite = (

@@ -20,7 +20,7 @@ import jax.numpy as jnp
 import numpy as np
 from tqdm.auto import tqdm
 
-from .._pytree import pytree_dataclass, static
+from .._pytree import pytree_dataclass
 from ..errors import ConfigError
 from ..nussbaum import overflow_bound
 from ..reference import derivatives, desired_state
@@ -89,10 +89,10 @@ def _delayed_rk4(system, hist, k, t0, dt, t, x, u):
         return jnp.concatenate([values[i, o:o + r] for i, (o, r) in enumerate(zip(offsets(rdeg), rdeg))])
 
     k1 = plant.derivative(x, u, x_tau(0.0, jnp.zeros_like(x)))
-    f = lambda c, y: plant.derivative(y, u, x_tau(c, k1))  # noqa: E731
-    k2 = f(0.5, x + 0.5 * dt * k1)
-    k3 = f(0.5, x + 0.5 * dt * k2)
-    k4 = f(1.0, x + dt * k3)
+    mid = x_tau(0.5, k1)  # the same for the two midpoint stages
+    k2 = plant.derivative(x + 0.5 * dt * k1, u, mid)
+    k3 = plant.derivative(x + 0.5 * dt * k2, u, mid)
+    k4 = plant.derivative(x + dt * k3, u, x_tau(1.0, k1))
     x_new = x + (dt / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
     return x_new, history.store(hist, k, x, k1, k4)
 

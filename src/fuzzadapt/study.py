@@ -1,0 +1,140 @@
+"""``fuzzadapt study``: the design beyond the paper's 10 seconds.
+
+A grid over scenario x control direction x Nussbaum function x robust option x sample period,
+each run over a long horizon (120 s by default). Each run is written to ``runs/<key>.json`` as soon
+as it ends, so an interrupted study resumes from what it already wrote; the runs go in parallel on
+the available cores (one JAX process per core).
+
+Robust options (``OPTIONS``): ``paper`` is the laws as written; the others change one thing each,
+and ``recommended`` is the shipped ``<scenario>-robust`` configuration.
+"""
+
+import concurrent.futures as cf
+import json
+import math
+import multiprocessing
+import os
+from pathlib import Path
+
+from tqdm.auto import tqdm
+
+from .errors import ConfigError
+from .simulation.result import atomic_write
+
+__all__ = ["OPTIONS", "NUSSBAUM", "Grid", "grid", "run_study", "run_one"]
+
+BASES = ("robot-deadzone", "robot-backlash", "delay-deadzone", "delay-backlash")
+DIRECTIONS = (1, -1)
+NUSSBAUM = ("N1", "N2", "N3")
+STEPS = (1.0e-4, 1.0e-3)
+
+# controller overrides per option; "recommended" is read from the <base>-robust scenario file
+OPTIONS = {
+    "paper": {},
+    "smooth": {"robust": "tanh", "robust_width": 0.05},
+    "deadzone": {"modifications": {"deadzone": 0.02}},
+    "leakage": {"modifications": {"leak_k0": 0.05, "leak_k2": 0.05, "leak_zeta": 0.05}},
+    "recommended": None,
+}
+
+
+class Grid(tuple):
+    """The runs of a study: tuples ``(base, direction, nussbaum, option, dt)``."""
+
+
+def grid(quick=False):
+    if quick:
+        return Grid((b, d, "N3", o, dt) for b in ("robot-deadzone",) for d in DIRECTIONS
+                    for o in ("paper", "recommended") for dt in STEPS)
+    return Grid((b, d, n, o, dt) for b in BASES for d in DIRECTIONS for n in NUSSBAUM for o in OPTIONS for dt in STEPS)
+
+
+def key(run):
+    base, direction, nuss, option, dt = run
+    sign = "pos" if direction > 0 else "neg"
+    return f"{base}_{sign}_{nuss}_{option}_dt{dt:g}"
+
+
+def _scenario(run, horizon):
+    from .config import _merge, _resolve, parse_scenario, scenario_names
+
+    base, direction, nuss, option, dt = run
+    if option == "recommended":
+        robust = f"{base}-robust" + ("-1khz" if dt >= 1e-3 and f"{base}-robust-1khz" in scenario_names() else "")
+        data, label = _resolve(robust)
+    else:
+        data, label = _resolve(base)
+        data["controller"] = _merge(data["controller"], OPTIONS[option])
+    data["plant"] = data["plant"] | {"direction": direction}
+    data["controller"] = data["controller"] | {"nussbaum": nuss}
+    data["simulation"] = {"t_final": float(horizon), "dt": dt, "record_dt": max(dt, 1.0e-3)}
+    data["name"] = key(run)
+    return parse_scenario(data, label)
+
+
+def run_one(run, horizon, last=20.0):
+    """Simulate one grid point; a dict of the study's figures (JSON-ready)."""
+    from .metrics import max_abs, total_variation_rate
+    from .runner import run_scenario
+
+    result = run_scenario(_scenario(run, horizon), progress=False)
+    t_end = float(result.t[-1])
+    window = horizon - last
+
+    def finite(x):
+        return None if x is None or not math.isfinite(x) else float(x)
+
+    row = {
+        "key": key(run), "scenario": run[0], "direction": run[1], "nussbaum": run[2], "option": run[3],
+        "dt": run[4], "horizon": horizon, "bounded": bool(result.success), "message": result.message,
+        "t_end": t_end, "diverged_at": None if result.success else t_end,
+        "max_e_last": finite(max_abs(result, result.e, window).max()) if result.success else None,
+        "max_v": finite(max_abs(result, result.v, 1.0).max()) if t_end > 1.0 else None,
+        "zeta_final": finite(result.zeta[-1]) if result.zeta is not None else None,
+        "chattering": finite(total_variation_rate(result, result.v, window).max()) if result.success else None,
+        "run_s": result.timing["run_s"],
+    }
+    return row
+
+
+def _worker(args):
+    run, horizon, path = args
+    import fuzzadapt  # noqa: F401  (float64 in the worker)
+
+    row = run_one(run, horizon)
+    atomic_write(path, lambda tmp: Path(tmp).write_text(json.dumps(row, indent=1)))
+    return row
+
+
+def run_study(out, quick=False, horizon=None, workers=None, progress=True):
+    """Run (or resume) the study into ``out``; returns the list of rows."""
+    out = Path(out)
+    runs_dir = out / "runs"
+    runs_dir.mkdir(parents=True, exist_ok=True)
+    horizon = float(horizon if horizon is not None else (20.0 if quick else 120.0))
+    if not horizon > 0:
+        raise ConfigError(f"--horizon must be > 0, got {horizon}")
+    plan = grid(quick)
+    rows, todo = {}, []
+    for run in plan:
+        path = runs_dir / f"{key(run)}.json"
+        if path.is_file():
+            row = json.loads(path.read_text())
+            if row.get("horizon") == horizon:
+                rows[key(run)] = row
+                continue
+        todo.append((run, horizon, path))
+    workers = workers or max(1, os.cpu_count() or 1)
+    bar = tqdm(total=len(plan), initial=len(rows), unit="run", desc="study", disable=None if progress else True)
+    try:
+        if todo:
+            ctx = multiprocessing.get_context("spawn")
+            with cf.ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=ctx) as pool:
+                futures = [pool.submit(_worker, job) for job in todo]
+                for future in cf.as_completed(futures):
+                    row = future.result()
+                    rows[row["key"]] = row
+                    bar.update(1)
+    finally:
+        bar.close()
+    return [rows[key(run)] for run in plan]
