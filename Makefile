@@ -24,7 +24,7 @@ demo: $(STAMP)
 
 ## make test: install with the test extras, then run the whole suite
 test: $(TEST_STAMP)
-	$(BIN)/python -m pytest -q -n 2 --dist loadfile
+	$(BIN)/python -m pytest -q -n 2 --dist loadscope
 
 ## make test-fast: the suite without the long closed-loop runs
 test-fast: $(TEST_STAMP)

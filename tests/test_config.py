@@ -187,10 +187,15 @@ def _uncited_lines(text):
     return bad
 
 
-@pytest.mark.parametrize("name", SHIPPED)
+PAPER = [n for n in SHIPPED if load_scenario(n).paper]
+
+
+def test_the_four_paper_scenarios_are_marked():
+    assert PAPER == ["delay-backlash", "delay-deadzone", "robot-backlash", "robot-deadzone"]
+
+
+@pytest.mark.parametrize("name", PAPER)
 def test_paper_scenario_values_are_cited(name):
-    if not load_scenario(name).paper:
-        pytest.skip("not a paper scenario")
     bad = _uncited_lines(_shipped_text(name))
     assert not bad, f"{name}.toml: assignments without a citation or `chosen`: {bad}"
 

@@ -31,6 +31,7 @@ def test_reproduce_writes_figures_csvs_metrics_and_report(tmp_path):
     for name in PAPER:
         assert f"| {name} |" in report
     assert "sensitivity" in report
+    assert "| robot-deadzone-reversed | [-1, -1] | the same at all sampled states |" in report
     assert not list(out.glob(".tmp-*"))  # atomic writes leave no temporary files
 
 

@@ -104,7 +104,10 @@ def reproduce(out, only):
         _write_run(spec, result, out)
         runs[name] = (spec, result)
     metrics = reproduction_metrics(runs)
-    sections = []
+    from .report import direction_section
+
+    bases = list(runs)
+    sections = [direction_section(bases + [f"{n}-reversed" for n in bases if f"{n}-reversed" in scenario_names()])]
     delayed = [n for n, spec in specs.items() if spec.delay is not None]
     if delayed:
         from .sensitivity import delay_sensitivity, sensitivity_section

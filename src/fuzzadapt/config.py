@@ -124,7 +124,9 @@ class ModificationsSpec(_Model):
     leak_k2: Vector = 0.0
     leak_zeta: float = Field(0.0, ge=0)
     zeta_gain: float = Field(1.0, gt=0)
+    zeta_deadzone: float = Field(0.0, ge=0)
     theta_bound: float = Field(math.inf, gt=0)
+    zeta_limit: float = Field(math.inf, gt=0)
 
 
 class Controller(_Model):
@@ -333,7 +335,7 @@ def _controller(spec, relative_degrees):
         approximators=_approximators(spec.fuzzy, "fuzzy"), relative_degrees=tuple(relative_degrees),
         robust=RobustTerm(spec.robust, spec.robust_width),
         modifications=Modifications.build(p, mods.deadzone, mods.leak_k0, mods.leak_k2, mods.leak_zeta, mods.zeta_gain,
-                                           mods.theta_bound),
+                                           mods.theta_bound, mods.zeta_limit, mods.zeta_deadzone),
     )
     if spec.kind == "nussbaum":
         return NussbaumController(**common, nussbaum=spec.nussbaum, zeta0=spec.zeta0)

@@ -69,8 +69,8 @@ def outcome_map(rows, title="Outcome map"):
     ax.imshow(image, cmap=cmap, vmin=0, vmax=2, aspect="auto")
     ax.set_yticks(range(len(row_keys)), [f"{sc} {'+' if d > 0 else '-'}" for sc, d in row_keys], fontsize=7)
     ax.set_xticks(range(len(col_keys)), [f"{o}\n{n} {dt:g}" for o, n, dt in col_keys], fontsize=6, rotation=90)
-    ax.set_title(f"{title}: green bounded with max|e| <= 1e-2 over the last 20 s, yellow bounded, "
-                 "red diverged (time)", fontsize=8)
+    ax.set_title(f"{title}\ngreen: bounded, max|e| <= 1e-2 over the closing window (value shown); "
+                 "yellow: bounded, larger errors; red: diverged (time shown)", fontsize=8)
     return fig
 
 

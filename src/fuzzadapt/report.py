@@ -91,12 +91,15 @@ def _num(x, fmt=".2e"):
 
 def study_markdown(rows, horizon):
     """``study.md``: one table per robust option, a row per scenario x direction x Nussbaum x dt."""
+    from .study import last_window
+
+    last = last_window(horizon)
     lines = [
         "# Study: the design beyond the paper's 10 seconds",
         "",
         f"Horizon {horizon:g} s. For each run: bounded or diverged (with the time), max |e_i| over the last "
-        "20 s, max |v_i| after the first second, the final zeta, and chattering (total variation of v per "
-        "second over the last 20 s, on the 1 kHz record).",
+        f"{last:g} s, max |v_i| after the first second, the final zeta, and chattering (total variation of v per "
+        f"second over the last {last:g} s, on the 1 kHz record). Regenerate with `fuzzadapt study`.",
         "",
     ]
     options = []
@@ -107,7 +110,7 @@ def study_markdown(rows, horizon):
         sub = [r for r in rows if r["option"] == option]
         ok = sum(1 for r in sub if r["bounded"])
         lines += [f"## option `{option}`: {ok} of {len(sub)} runs bounded", "",
-                  "| scenario | direction | N | dt [s] | outcome | max abs(e), last 20 s | max abs(v), t > 1 s | final zeta | chattering [1/s] |",
+                  f"| scenario | direction | N | dt [s] | outcome | max abs(e), last {last:g} s | max abs(v), t > 1 s | final zeta | chattering [1/s] |",
                   "|---|---|---|---|---|---|---|---|---|"]
         for r in sub:
             outcome = "bounded" if r["bounded"] else f"diverged at {r['t_end']:.2f} s"
@@ -118,3 +121,28 @@ def study_markdown(rows, horizon):
             )
         lines.append("")
     return "\n".join(lines)
+
+
+def direction_section(names, samples=1000, seed=0):
+    """Markdown lines: the control direction D of each scenario's plant (Lemma 1), by
+    :func:`~fuzzadapt.decomposition.control_direction`, at x(0) and over random states."""
+    import jax
+    import numpy as np
+
+    from .config import build, load_scenario
+    from .decomposition import control_direction
+
+    lines = ["## Control direction D (Lemma 1) of each shipped plant", "",
+             f"D = diag(sign(Delta_1), sign(Delta_2 / Delta_1), ...) from the leading principal minors of G(x), at x(0) "
+             f"and at {samples} random states in [-2, 2]^n (the fuzzy systems' domain).", "",
+             "| scenario | D at x(0) | D over the sampled states |", "|---|---|---|"]
+    rng = np.random.default_rng(seed)
+    direction = jax.jit(lambda plant, x: control_direction(plant.G(x)))
+    for name in names:
+        loop, x0 = build(load_scenario(name))
+        d0 = np.asarray(control_direction(loop.plant.G(np.asarray(x0, dtype=float))))
+        xs = rng.uniform(-2.0, 2.0, size=(samples, loop.plant.n_states))
+        ds = np.asarray(jax.vmap(lambda x: direction(loop.plant, x))(xs))
+        same = np.all(ds == d0[None, :])
+        lines.append(f"| {name} | {d0.astype(int).tolist()} | {'the same at all sampled states' if same else 'varies: ' + str(np.unique(ds, axis=0).astype(int).tolist())} |")
+    return lines

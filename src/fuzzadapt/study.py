@@ -21,7 +21,7 @@ from tqdm.auto import tqdm
 from .errors import ConfigError
 from .simulation.result import atomic_write
 
-__all__ = ["OPTIONS", "NUSSBAUM", "Grid", "grid", "run_study", "run_one"]
+__all__ = ["OPTIONS", "NUSSBAUM", "grid", "key", "last_window", "run_study", "run_one"]
 
 BASES = ("robot-deadzone", "robot-backlash", "delay-deadzone", "delay-backlash")
 DIRECTIONS = (1, -1)
@@ -38,18 +38,19 @@ OPTIONS = {
 }
 
 
-class Grid(tuple):
-    """The runs of a study: tuples ``(base, direction, nussbaum, option, dt)``."""
-
-
 def grid(quick=False):
+    """The runs of a study: tuples ``(base, direction, nussbaum, option, dt)``.
+
+    ``quick``: robot-deadzone, both directions, N3, ``paper`` and ``recommended``, both steps.
+    """
     if quick:
-        return Grid((b, d, "N3", o, dt) for b in ("robot-deadzone",) for d in DIRECTIONS
-                    for o in ("paper", "recommended") for dt in STEPS)
-    return Grid((b, d, n, o, dt) for b in BASES for d in DIRECTIONS for n in NUSSBAUM for o in OPTIONS for dt in STEPS)
+        return tuple((b, d, "N3", o, dt) for b in ("robot-deadzone",) for d in DIRECTIONS
+                     for o in ("paper", "recommended") for dt in STEPS)
+    return tuple((b, d, n, o, dt) for b in BASES for d in DIRECTIONS for n in NUSSBAUM for o in OPTIONS for dt in STEPS)
 
 
 def key(run):
+    """The run's file name stem, e.g. ``robot-deadzone_neg_N3_paper_dt0.0001``."""
     base, direction, nuss, option, dt = run
     sign = "pos" if direction > 0 else "neg"
     return f"{base}_{sign}_{nuss}_{option}_dt{dt:g}"
@@ -72,21 +73,26 @@ def _scenario(run, horizon):
     return parse_scenario(data, label)
 
 
-def run_one(run, horizon, last=20.0):
+def last_window(horizon):
+    """The closing window the study judges errors over: 20 s, or the second half of a short run."""
+    return min(20.0, 0.5 * horizon)
+
+
+def run_one(run, horizon):
     """Simulate one grid point; a dict of the study's figures (JSON-ready)."""
     from .metrics import max_abs, total_variation_rate
     from .runner import run_scenario
 
     result = run_scenario(_scenario(run, horizon), progress=False)
     t_end = float(result.t[-1])
-    window = horizon - last
+    window = horizon - last_window(horizon)
 
     def finite(x):
         return None if x is None or not math.isfinite(x) else float(x)
 
     row = {
         "key": key(run), "scenario": run[0], "direction": run[1], "nussbaum": run[2], "option": run[3],
-        "dt": run[4], "horizon": horizon, "bounded": bool(result.success), "message": result.message,
+        "dt": run[4], "horizon": horizon, "window": [window, horizon], "bounded": bool(result.success), "message": result.message,
         "t_end": t_end, "diverged_at": None if result.success else t_end,
         "max_e_last": finite(max_abs(result, result.e, window).max()) if result.success else None,
         "max_v": finite(max_abs(result, result.v, 1.0).max()) if t_end > 1.0 else None,

@@ -49,6 +49,8 @@ class ControllerMixin:
             new["theta"] = tuple(self.modifications.project(th) for th in new["theta"])
         if "W" in new:
             new["W"] = tuple(self.modifications.project(w) for w in new["W"])
+        if "zeta" in new:
+            new["zeta"] = self.modifications.limit_zeta(new["zeta"])
         return new
 
     def _theta_laws(self, theta, psi, S, active):

@@ -4,6 +4,10 @@
   Control*, 1996, Sec. 8.5.4): every law of channel i (theta_i, k0_i, W_i, k2_i and channel i's
   share of zeta') is frozen while ``|S_i| <= deadzone_i``. With 0 nothing changes, since every law
   vanishes at ``S_i = 0``.
+- ``zeta_deadzone``: a wider dead-zone for the Nussbaum argument alone: channel i adds to zeta'
+  only while ``|S_i| > zeta_deadzone``. The search for the direction is a transient's business;
+  in steady operation the sampled loop leaves a residual S whose product with the bracket is
+  positive on average, and this stops the slow drift of zeta it would cause.
 - ``leak_k0``, ``leak_k2``, ``leak_zeta``: sigma-modification (Ioannou & Kokotovic 1983; Ioannou &
   Sun Sec. 8.5.2) on the gains that the paper's laws (41), (67), (68) and (39) let only grow:
   ``k0' = ... - leak_k0 k0`` and so on.
@@ -11,6 +15,10 @@
   (39)`` (as in Ge & Wang, IEEE TNN 2004, and most Nussbaum designs since Nussbaum 1983). It
   leaves the proof intact: (47) becomes ``V <= c0 + (1/gamma_zeta) int (g N + 1) zeta'``, still of
   the form of Lemma 3. 1 is the paper's law.
+- ``zeta_limit``: projection of the Nussbaum argument onto ``|zeta| <= zeta_limit``: a bounded
+  search. It caps the gain |N(zeta)| (N3's exp(zeta^2) otherwise outgrows any sample rate) at the
+  price of the Nussbaum property beyond the limit: the search then only covers the gains the
+  interval holds, so the limit must leave a lobe of each sign (for N3, > 1). ``inf`` disables it.
 - ``theta_bound``: parameter projection of each theta_i and W_i onto the ball of that radius
   (Ioannou & Sun Sec. 8.5.5, the smooth-free "radial" projection applied after each update by the
   simulator's Euler step); ``inf`` disables it.
@@ -34,7 +42,9 @@ class Modifications:
     leak_k2: jnp.ndarray
     leak_zeta: jnp.ndarray
     zeta_gain: jnp.ndarray
+    zeta_deadzone: jnp.ndarray
     theta_bound: float = static(default=float("inf"))
+    zeta_limit: float = static(default=float("inf"))
 
     @classmethod
     def none(cls, p):
@@ -42,7 +52,8 @@ class Modifications:
         return cls.build(p)
 
     @classmethod
-    def build(cls, p, deadzone=0.0, leak_k0=0.0, leak_k2=0.0, leak_zeta=0.0, zeta_gain=1.0, theta_bound=np.inf):
+    def build(cls, p, deadzone=0.0, leak_k0=0.0, leak_k2=0.0, leak_zeta=0.0, zeta_gain=1.0, theta_bound=np.inf,
+              zeta_limit=np.inf, zeta_deadzone=0.0):
         values = dict(deadzone=deadzone, leak_k0=leak_k0, leak_k2=leak_k2)
         arrays = {}
         for name, value in values.items():
@@ -51,12 +62,23 @@ class Modifications:
         require(float(leak_zeta) >= 0, f"`leak_zeta` must be >= 0, got {leak_zeta}")
         require(float(zeta_gain) > 0, f"`zeta_gain` must be > 0, got {zeta_gain}")
         require(float(theta_bound) > 0, f"`theta_bound` must be > 0, got {theta_bound}")
+        require(float(zeta_limit) > 0, f"`zeta_limit` must be > 0, got {zeta_limit}")
+        require(float(zeta_deadzone) >= 0, f"`zeta_deadzone` must be >= 0, got {zeta_deadzone}")
         return cls(leak_zeta=jnp.asarray(float(leak_zeta)), zeta_gain=jnp.asarray(float(zeta_gain)),
-                   theta_bound=float(theta_bound), **arrays)
+                   zeta_deadzone=jnp.asarray(float(zeta_deadzone)),
+                   theta_bound=float(theta_bound), zeta_limit=float(zeta_limit), **arrays)
 
     def zeta_rate(self, active, b, S, zeta):
-        """The Nussbaum argument's rate: ``gamma_zeta * sum_i active_i b_i S_i - leak_zeta * zeta``."""
-        return self.zeta_gain * jnp.sum(active * b * S) - self.leak_zeta * zeta
+        """The Nussbaum argument's rate: ``gamma_zeta * sum_i a_i b_i S_i - leak_zeta * zeta`` where
+        ``a_i`` is ``active_i`` and also requires ``|S_i| > zeta_deadzone``."""
+        searching = active * (jnp.abs(S) > self.zeta_deadzone)
+        return self.zeta_gain * jnp.sum(searching * b * S) - self.leak_zeta * zeta
+
+    def limit_zeta(self, zeta):
+        """Projection onto ``|zeta| <= zeta_limit`` (the identity when the limit is inf)."""
+        if self.zeta_limit == float("inf"):
+            return zeta
+        return jnp.clip(zeta, -self.zeta_limit, self.zeta_limit)
 
     def active(self, S):
         """1 where channel i adapts (``|S_i| > deadzone_i``), else 0."""

@@ -54,7 +54,7 @@ class ClosedLoop:
     initial_function: object = None
 
     def __post_init__(self):
-        p, n = self.plant.p, self.plant.n_states
+        p = self.plant.p
         if tuple(self.controller.relative_degrees) != tuple(self.plant.relative_degrees):
             raise ConfigError(
                 f"controller relative degrees {list(self.controller.relative_degrees)} differ from the plant's "
@@ -68,7 +68,6 @@ class ClosedLoop:
             raise ConfigError("`delay` given but the plant has no delayed term H(x_tau)")
         if self.delay is not None and self.initial_function is None:
             raise ConfigError("a delayed plant needs `initial_function` (phi on [-tau_max, 0])")
-        del n
 
 
 def _rk4(f, x, dt):
@@ -311,7 +310,7 @@ def simulate(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, bounds=N
         success=ok_rec and ok_carry,
         message=message,
         dt=dt,
-        timing={"compile_s": compile_s, "run_s": run_s, "steps": int(done - 1) * stride + 1 if done else 0},
+        timing={"compile_s": compile_s, "run_s": run_s, "steps": max(done - 1, 0) * stride},
     )
 
 
