@@ -117,9 +117,7 @@ def test_unit_delay_order_of_convergence():
 
 
 def test_time_varying_delay_agrees_with_jitcdde():
-    pytest.importorskip("jitcdde")
-    symengine = pytest.importorskip("symengine")
-    pytest.importorskip("sympy")
+    import symengine  # test extras: jitcdde, symengine (its dependency) and sympy (for generate_lambdas)
     # x' = -2x + sin(x(t - tau(t))) + cos t. The plant class is autonomous, so the forcing cos t
     # comes from two more states s' = c, c' = -s (s = sin t, c = cos t):
     # state [x, s, c], x' = -2x + sin(x_tau) + c.

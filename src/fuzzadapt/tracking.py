@@ -11,6 +11,7 @@ import jax.numpy as jnp
 import numpy as np
 
 __all__ = [
+    "Structure",
     "offsets",
     "filter_coefficients",
     "derivative_coefficients",
@@ -19,6 +20,18 @@ __all__ = [
     "companion_matrix",
     "lyapunov",
 ]
+
+
+class Structure:
+    """Sizes implied by ``relative_degrees`` (p outputs, n = r_1 + ... + r_p states)."""
+
+    @property
+    def p(self):
+        return len(self.relative_degrees)
+
+    @property
+    def n_states(self):
+        return int(sum(self.relative_degrees))
 
 
 def offsets(relative_degrees):

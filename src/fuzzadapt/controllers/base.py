@@ -5,30 +5,30 @@ import jax.numpy as jnp
 
 from .._validate import as_vector, require
 from ..nussbaum import nussbaum
-from ..tracking import filtered_error
+from ..tracking import Structure, filtered_error
 from .laws import check_approximators
 
 __all__ = ["ControllerMixin"]
 
 
-class ControllerMixin:
+class ControllerMixin(Structure):
     """Requires fields ``lam``, ``k1``, ``gamma1``, ``gamma0``, ``sigma``, ``approximators``,
     ``relative_degrees``, ``robust``, ``modifications``."""
 
     _positive = ("lam", "k1", "gamma1", "gamma0")
     _nonnegative = ("sigma",)
 
-    @property
-    def p(self):
-        return len(self.relative_degrees)
-
-    @property
-    def n_states(self):
-        return int(sum(self.relative_degrees))
-
     def _validate_common(self):
+        """Validate gains and approximators; fill the defaults every controller shares."""
         p = len(self.relative_degrees)
         object.__setattr__(self, "relative_degrees", tuple(int(r) for r in self.relative_degrees))
+        if hasattr(self, "nussbaum"):
+            nussbaum(self.nussbaum)  # validates the name
+            object.__setattr__(self, "zeta0", jnp.asarray(float(self.zeta0)))
+        if self.modifications is None:
+            from .modifications import Modifications
+
+            object.__setattr__(self, "modifications", Modifications.none(p))
         for name in self._positive + self._nonnegative:
             value = as_vector(name, getattr(self, name), p)
             if name in self._positive:

@@ -57,10 +57,6 @@ class DelayController(ControllerMixin):
             if any(kind == "v" for kind, _ in a.inputs):
                 from ..errors import ConfigError
                 raise ConfigError("`rho_fuzzy` systems W_i^T phi_i take the state (and S) only, not v")
-        nussbaum(self.nussbaum)
-        object.__setattr__(self, "zeta0", jnp.asarray(float(self.zeta0)))
-        if self.modifications is None:
-            object.__setattr__(self, "modifications", Modifications.none(self.p))
 
     def initial_state(self):
         """theta, W, k0, k2 zero and zeta = zeta0 (the project's choices for Example 2, ERRATA)."""

@@ -41,8 +41,6 @@ class KnownDirectionController(ControllerMixin):
         d = as_vector("direction", self.direction, self.p)
         require(np.isin(np.asarray(d), (-1.0, 1.0)), f"`direction` entries must be +1 or -1, got {d.tolist()}")
         object.__setattr__(self, "direction", d)
-        if self.modifications is None:
-            object.__setattr__(self, "modifications", Modifications.none(self.p))
 
     def initial_state(self):
         return {"theta": tuple(jnp.zeros(a.size) for a in self.approximators), "k0": jnp.zeros(self.p)}

@@ -55,10 +55,6 @@ class NussbaumController(ControllerMixin):
 
     def __post_init__(self):
         self._validate_common()
-        nussbaum(self.nussbaum)  # validates the name
-        object.__setattr__(self, "zeta0", jnp.asarray(float(self.zeta0)))
-        if self.modifications is None:
-            object.__setattr__(self, "modifications", Modifications.none(self.p))
 
     def initial_state(self):
         """theta_i(0) = 0, k0(0) = 0, zeta(0) = zeta0 (Section 4.1)."""

@@ -9,7 +9,7 @@ provides ``F(x)`` (p,), ``G(x)`` (p, p) and, for delayed systems, ``H(x_tau)`` (
 import jax.numpy as jnp
 
 from .._pytree import pytree_dataclass, static
-from ..tracking import offsets
+from ..tracking import Structure, offsets
 
 __all__ = ["chain_derivative", "matvec", "FunctionPlant"]
 
@@ -29,18 +29,10 @@ def chain_derivative(x, highest, relative_degrees):
     return jnp.concatenate(parts)
 
 
-class PlantMixin:
+class PlantMixin(Structure):
     """Shared behaviour: ``derivative`` from ``F``, ``G`` and ``H``."""
 
     has_delay = False
-
-    @property
-    def p(self):
-        return len(self.relative_degrees)
-
-    @property
-    def n_states(self):
-        return int(sum(self.relative_degrees))
 
     def H(self, x_tau):
         return jnp.zeros(self.p)
