@@ -23,6 +23,8 @@ from .errors import ConfigError
 __all__ = [
     "Scenario",
     "load_scenario",
+    "scenario_data",
+    "merge_tables",
     "scenario_names",
     "build",
     "parse_scenario",
@@ -284,9 +286,20 @@ def parse_scenario(data, label="scenario"):
         raise ConfigError(_format_errors(label, exc)) from None
 
 
+def scenario_data(source):
+    """``(dict, label)``: a scenario's raw tables with its ``base`` chain merged in, for variants
+    made in code (edit the dict, then :func:`parse_scenario`)."""
+    return _resolve(str(source))
+
+
+def merge_tables(base, override):
+    """``override`` merged into ``base`` as a ``base =`` file is (a new ``kind`` replaces a table)."""
+    return _merge(base, override)
+
+
 def load_scenario(source):
     """Load a shipped scenario by name, or a TOML file by path."""
-    data, label = _resolve(str(source))
+    data, label = scenario_data(source)
     return parse_scenario(data, label)
 
 

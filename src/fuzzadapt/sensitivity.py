@@ -6,7 +6,7 @@ each cell is the max |e_i| over [5, 10] s and whether the run stayed bounded.
 
 import math
 
-from .config import _resolve, parse_scenario
+from .config import parse_scenario, scenario_data
 from .metrics import max_abs
 from .runner import run_scenario
 
@@ -18,7 +18,7 @@ INITIAL_STATES = ((0.5, 0.0, 0.5, 0.0), (1.0, 0.0, -1.0, 0.0))
 
 
 def _variant(name, level, x0):
-    data, label = _resolve(name)
+    data, label = scenario_data(name)
     mean, amp, omega = level
     data["delay"] = data["delay"] | {"mean": [mean] * 2, "amplitude": [amp] * 2, "omega": [omega] * 2}
     data["plant"] = data["plant"] | {"x0": list(x0)}

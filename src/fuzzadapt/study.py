@@ -57,15 +57,15 @@ def key(run):
 
 
 def _scenario(run, horizon):
-    from .config import _merge, _resolve, parse_scenario, scenario_names
+    from .config import merge_tables, parse_scenario, scenario_data, scenario_names
 
     base, direction, nuss, option, dt = run
     if option == "recommended":
         robust = f"{base}-robust" + ("-1khz" if dt >= 1e-3 and f"{base}-robust-1khz" in scenario_names() else "")
-        data, label = _resolve(robust)
+        data, label = scenario_data(robust)
     else:
-        data, label = _resolve(base)
-        data["controller"] = _merge(data["controller"], OPTIONS[option])
+        data, label = scenario_data(base)
+        data["controller"] = merge_tables(data["controller"], OPTIONS[option])
     data["plant"] = data["plant"] | {"direction": direction}
     data["controller"] = data["controller"] | {"nussbaum": nuss}
     data["simulation"] = {"t_final": float(horizon), "dt": dt, "record_dt": max(dt, 1.0e-3)}
