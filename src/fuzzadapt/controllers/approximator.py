@@ -62,6 +62,3 @@ class FuzzyApproximator:
         sources = {"x": x, "S": S}
         z = jnp.stack([v[j] if kind == "v" else sources[kind][j] for kind, j in self.inputs])
         return self.basis(z)
-
-    def names(self):
-        return [f"{kind}{j + 1}" for kind, j in self.inputs]

@@ -35,16 +35,18 @@ class AcademicDelayPlant(PlantMixin):
         x11, x12, x21, x22 = x[0], x[1], x[2], x[3]
         return jnp.stack([x21 - 0.3 * jnp.sin(x11 * x12) + x12**2, x22**2 + x11 + x12**2])
 
+    def _gains(self, x):
+        """``g11 = 2 + cos x11`` and ``g12 = g22 = 1 + x21^2`` (``g21 = -1``)."""
+        return 2.0 + jnp.cos(x[0]), 1.0 + x[2] ** 2
+
     def G(self, x):
-        g = 1.0 + x[2] ** 2
-        return self.direction_sign * jnp.array([[2.0 + jnp.cos(x[0]), g], [-1.0, g]])
+        g1, g2 = self._gains(x)
+        return self.direction_sign * jnp.array([[g1, g2], [-1.0, g2]])
 
     def highest_derivative(self, x, u):
         """``F + G u`` in scalars."""
-        g1, g2 = 2.0 + jnp.cos(x[0]), 1.0 + x[2] ** 2
-        s = self.direction_sign
-        f = self.F(x)
-        return f + s * jnp.stack([g1 * u[0] + g2 * u[1], -u[0] + g2 * u[1]])
+        g1, g2 = self._gains(x)
+        return self.F(x) + self.direction_sign * jnp.stack([g1 * u[0] + g2 * u[1], -u[0] + g2 * u[1]])
 
     def H(self, x_tau):
         """``H_tau`` of (82): ``[0.2 x11(t-tau1) sin x11(t-tau1), 0.3 x21(t-tau2)]``."""

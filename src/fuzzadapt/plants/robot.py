@@ -59,25 +59,27 @@ class TwoLinkRobot(PlantMixin):
             direction_sign=float(direction_sign),
         )
 
-    def inertia(self, x):
-        q2 = x[2]
-        c, s = jnp.cos(q2), jnp.sin(q2)
+    def _entries(self, x):
+        """``M11, M12, M22`` and ``h`` of eq. (77) at ``q2 = x[2]``."""
+        c, s = jnp.cos(x[2]), jnp.sin(x[2])
         m11 = self.a1 + 2 * self.a3 * c + 2 * self.a4 * s
         m12 = self.a2 + self.a3 * c + self.a4 * s
-        return jnp.array([[m11, m12], [m12, self.a2]])
+        return m11, m12, self.a2, self.a3 * s - self.a4 * c
+
+    def inertia(self, x):
+        """M(q) of eq. (77)."""
+        m11, m12, m22, _ = self._entries(x)
+        return jnp.array([[m11, m12], [m12, m22]])
 
     def coriolis(self, x):
-        q2, dq1, dq2 = x[2], x[1], x[3]
-        h = self.a3 * jnp.sin(q2) - self.a4 * jnp.cos(q2)
+        """The matrix C(q, q') of eq. (77), such that the torque is ``C q'``."""
+        _, _, _, h = self._entries(x)
+        dq1, dq2 = x[1], x[3]
         return jnp.array([[-h * dq2, -h * (dq1 + dq2)], [h * dq1, 0.0]])
 
     def _terms(self, x):
         """Entries of M, its determinant and the Coriolis torque C(q, q') q', as scalars."""
-        c, s = jnp.cos(x[2]), jnp.sin(x[2])
-        m11 = self.a1 + 2 * self.a3 * c + 2 * self.a4 * s
-        m12 = self.a2 + self.a3 * c + self.a4 * s
-        m22 = self.a2
-        h = self.a3 * s - self.a4 * c
+        m11, m12, m22, h = self._entries(x)
         dq1, dq2 = x[1], x[3]
         torque1 = -h * dq2 * dq1 - h * (dq1 + dq2) * dq2
         torque2 = h * dq1 * dq1
