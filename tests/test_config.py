@@ -60,30 +60,17 @@ def test_unknown_key_names_dotted_path(tmp_path):
     assert str(path) in msg
 
 
-def test_unknown_top_level_and_nested_keys(tmp_path):
-    path = _write(tmp_path, 'base = "robot-deadzone"\ncolour = "red"\n')
-    with pytest.raises(ConfigError, match=r"colour.*unknown key"):
-        load_scenario(path)
-    path = _write(tmp_path, 'base = "robot-deadzone"\n[controller.modifications]\nleak = 0.1\n', "nested.toml")
-    with pytest.raises(ConfigError, match=r"controller\.modifications\.leak.*unknown key"):
-        load_scenario(path)
-
-
-def test_wrong_type_names_key(tmp_path):
-    path = _write(tmp_path, 'base = "robot-deadzone"\n[plant]\nm1 = "heavy"\n')
-    with pytest.raises(ConfigError, match=r"plant\.m1"):
-        load_scenario(path)
-    path = _write(tmp_path, 'base = "robot-deadzone"\n[controller]\nk1 = "two"\n', "k1.toml")
-    with pytest.raises(ConfigError, match=r"controller\.k1"):
-        load_scenario(path)
-
-
-def test_out_of_range_plant_value_names_key(tmp_path):
-    path = _write(tmp_path, 'base = "robot-deadzone"\n[plant]\nm1 = 0\n')
-    with pytest.raises(ConfigError, match=r"plant\.m1"):
-        load_scenario(path)
-    path = _write(tmp_path, 'base = "robot-deadzone"\n[simulation]\ndt = -1.0\n', "dt.toml")
-    with pytest.raises(ConfigError, match=r"simulation\.dt"):
+@pytest.mark.parametrize("body, pattern", [
+    ('base = "robot-deadzone"\ncolour = "red"\n', r"colour.*unknown key"),
+    ('base = "robot-deadzone"\n[controller.modifications]\nleak = 0.1\n', r"controller\.modifications\.leak.*unknown key"),
+    ('base = "robot-deadzone"\n[plant]\nm1 = "heavy"\n', r"plant\.m1"),
+    ('base = "robot-deadzone"\n[controller]\nk1 = "two"\n', r"controller\.k1"),
+    ('base = "robot-deadzone"\n[plant]\nm1 = 0\n', r"plant\.m1"),
+    ('base = "robot-deadzone"\n[simulation]\ndt = -1.0\n', r"simulation\.dt"),
+], ids=["top-level-key", "nested-key", "type-plant", "type-controller", "range-plant", "range-simulation"])
+def test_bad_value_names_its_key(tmp_path, body, pattern):
+    path = _write(tmp_path, body)
+    with pytest.raises(ConfigError, match=pattern):
         load_scenario(path)
 
 

@@ -15,7 +15,8 @@ import pytest
 import fuzzadapt  # noqa: F401  (float64)
 from fuzzadapt.actuators import IdealActuator
 from fuzzadapt.controllers import OpenLoop
-from fuzzadapt.delays import ConstantHistory, DelayWarning, FunctionDelay, SinusoidalDelay, check_delays
+from fuzzadapt.delays import (ConstantHistory, DelayWarning, FunctionDelay, FunctionHistory, SinusoidalDelay,
+                              check_delays)
 from fuzzadapt.errors import ConfigError
 from fuzzadapt.plants import FunctionPlant
 from fuzzadapt.reference import Sinusoid
@@ -39,10 +40,11 @@ def _unit_delay(t):
     return jnp.ones(1)
 
 
-def _scalar_loop(H, delay, phi_value=1.0):
+def _scalar_loop(H, delay, phi_value=1.0, history_fn=None):
     plant = FunctionPlant(_zero_F, _zero_G, (1,), H_fn=H)
+    phi = ConstantHistory([phi_value]) if history_fn is None else FunctionHistory(history_fn)
     return ClosedLoop(plant, IdealActuator(1), OpenLoop([0.0], (1,)), Sinusoid(0.0, 0.0, 0.0, 0.0, size=1),
-                      delay, ConstantHistory([phi_value]))
+                      delay, phi)
 
 
 def _poly_eval(coeffs, t):
@@ -161,6 +163,17 @@ def test_time_varying_delay_agrees_with_jitcdde():
         dde.integrate_blindly(1.6, 1e-5)  # past the first propagated discontinuity, fixed steps
         theirs = float(dde.integrate(10.0)[0])
     assert abs(ours - theirs) <= 1e-6, (ours, theirs)
+
+
+def _linear_history(t):
+    return jnp.stack([1.0 + t])
+
+
+def test_function_history_is_used_before_t0():
+    # x' = -x(t - 1) with phi(t) = 1 + t on [-1, 0]: on [0, 1], x(t) = 1 - int_0^t s ds = 1 - t^2 / 2
+    loop = _scalar_loop(_minus_delayed, FunctionDelay(_unit_delay), history_fn=_linear_history)
+    r = simulate(loop, [1.0], t_final=1.0, dt=1e-2, record_dt=1e-2)
+    assert np.abs(r.x[:, 0] - (1.0 - r.t**2 / 2)).max() < 1e-12
 
 
 def test_delay_shorter_than_a_step():

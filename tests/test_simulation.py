@@ -149,37 +149,6 @@ def test_function_reference_derivatives_come_from_jvp():
     assert np.allclose(d[:, 1], [np.sin(2.1), 3 * np.cos(2.1), -9 * np.sin(2.1)])
 
 
-def _linear_history(t):
-    return jnp.stack([1.0 + t])
-
-
-def test_function_history_is_used_before_t0():
-    # x' = -x(t - 1) with phi(t) = 1 + t on [-1, 0]: on [0, 1], x(t) = 1 - int_0^t s ds = 1 - t^2 / 2
-    from fuzzadapt.delays import FunctionDelay, FunctionHistory
-
-    plant = FunctionPlant(_no_drift, _no_gain, (1,), H_fn=_minus_first)
-    loop = ClosedLoop(plant, IdealActuator(1), OpenLoop([0.0], (1,)), Sinusoid(0.0, 0.0, 0.0, 0.0, size=1),
-                      FunctionDelay(_one), FunctionHistory(_linear_history))
-    r = simulate(loop, [1.0], t_final=1.0, dt=1e-2, record_dt=1e-2)
-    assert np.abs(r.x[:, 0] - (1.0 - r.t**2 / 2)).max() < 1e-12
-
-
-def _no_drift(x):
-    return jnp.zeros(1)
-
-
-def _no_gain(x):
-    return jnp.zeros((1, 1))
-
-
-def _minus_first(x_tau):
-    return -x_tau[:1]
-
-
-def _one(t):
-    return jnp.ones(1)
-
-
 def test_npz_export_round_trips(tmp_path):
     loop, x0 = build(load_scenario("robot-deadzone"))
     r = simulate(loop, x0, t_final=0.05, dt=1e-4)
