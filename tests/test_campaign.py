@@ -38,6 +38,16 @@ def _numbers(frame):
     return frame.drop(columns=["wall_s"]).reset_index(drop=True)
 
 
+def test_shipped_study_resumes_from_its_folder():
+    """docs/study was computed under the shipped spec `study`: the spec's digest, by which a
+    campaign folder resumes, is the one stored there."""
+    import json
+    from pathlib import Path
+
+    stored = json.loads((Path(__file__).resolve().parents[1] / "docs" / "study" / "sweep.json").read_text())
+    assert load_spec("study").digest() == stored["digest"]
+
+
 def test_spec_expands_to_grid_times_draws(tmp_path):
     spec = load_spec(_spec(tmp_path))
     runs = expand(spec)

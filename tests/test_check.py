@@ -1,4 +1,4 @@
-"""``fuzzadapt check``: the paper's assumptions checked numerically (src/fuzzadapt/check.py).
+"""``fuzzadapt check``: the paper's assumptions checked numerically (src/fuzzadapt/check/).
 
 Kept fast: small sample counts, and no coverage run (``run_seconds=0``) except where coverage is
 what is tested (each run compiles the closed loop once, a few seconds)."""
@@ -7,16 +7,21 @@ import dataclasses
 import json
 
 import jax.numpy as jnp
+import numpy as np
 import pytest
 
+from fuzzadapt._pytree import pytree_dataclass, static
 from fuzzadapt.actuators import DeadZone
 from fuzzadapt.check import (DERIVATIVE_TOL, check_command, check_loop, check_scenario, format_text,
                              state_domain)
 from fuzzadapt.config import build, load_scenario, parse_scenario, scenario_data, scenario_names
+from fuzzadapt.controllers import FuzzyApproximator
 from fuzzadapt.delays import FunctionDelay
 from fuzzadapt.errors import ConfigError
+from fuzzadapt.fuzzy import GridBasis
 from fuzzadapt.plants import FunctionPlant
-from fuzzadapt.reference import FunctionReference
+from fuzzadapt.protocols import Controller
+from fuzzadapt.reference import FunctionReference, Sinusoid
 
 FAST = dict(samples=200, run_seconds=0)
 
@@ -81,6 +86,7 @@ def test_every_shipped_scenario_passes():
         assert D == ([-1, -1] if "reversed" in name else [1, 1]), (name, D)
         assert results["delays"].verdict == ("PASS" if name.startswith("delay-") else "N/A")
         assert results["equal-slopes"].verdict == ("N/A" if name.startswith("delay-") else "PASS")
+        assert results["sampling"].verdict == "PASS", (name, results["sampling"])
 
 
 # --- the failing plants --------------------------------------------------------------------------
@@ -252,6 +258,117 @@ def test_text_output_one_line_per_check():
     lines = []
     assert check_command("robot-deadzone", samples=20, run_seconds=0, echo=lines.append) == 0
     text = lines[0].splitlines()
-    assert len(text) == 1 + 7 + 1
-    assert [line.split()[0] for line in text[1:-1]] == ["PASS", "PASS", "PASS", "PASS", "PASS", "N/A", "N/A"]
+    assert len(text) == 1 + 8 + 1
+    assert [line.split()[0] for line in text[1:-1]] == ["PASS", "PASS", "PASS", "PASS", "PASS", "N/A", "N/A", "PASS"]
     assert text[-1].startswith("all checks hold")
+
+
+# --- --set, the sample period --------------------------------------------------------------------
+
+def test_check_takes_set_like_run(tmp_path, run_cli):
+    proc = run_cli(["check", "robot-deadzone", "--samples", "20", "--run", "0",
+                    "--set", "actuator.m_r=[2.0, 3.0]", "--set", "actuator.m_l=[2.0, 3.0]"], tmp_path)
+    assert proc.returncode == 1, proc.stderr
+    assert proc.stdout.splitlines()[-1].startswith("FAIL: equal-slopes")
+    proc = run_cli(["check", "robot-deadzone", "--samples", "20", "--run", "0", "--set", "controller.k1=[4.0, 4.0]"],
+                   tmp_path)
+    assert proc.returncode == 0, proc.stderr
+
+
+@pytest.mark.parametrize("assignment,named", [("controller.nope=1", "nope"), ("controller.k1=-1", "controller.k1"),
+                                              ("controller.k1", "KEY=VALUE")])
+def test_check_bad_set_exits_2(tmp_path, run_cli, assignment, named):
+    proc = run_cli(["check", "robot-deadzone", "--samples", "20", "--run", "0", "--set", assignment], tmp_path)
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert named in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_a_sample_period_too_long_for_the_horizon_warns(tmp_path, run_cli):
+    proc = run_cli(["check", "robot-deadzone", "--samples", "20", "--run", "0", "--set", "simulation.dt=0.2"], tmp_path)
+    assert proc.returncode == 0, proc.stderr  # advisory: never a failure
+    line = next(line for line in proc.stdout.splitlines() if " sampling " in line)
+    assert line.startswith("WARN") and "50 samples over the 10 s horizon (fewer than 100)" in line
+    assert proc.stdout.splitlines()[-1] == "all checks hold (2 N/A, 1 WARN)"
+
+
+def test_a_sample_period_too_long_for_the_reference_warns():
+    loop, x0, t_final, _ = loop_of("robot-deadzone")
+    fast = dataclasses.replace(loop, reference=Sinusoid(amplitude=[1.0, 0.0], omega=[400.0, 4000.0], phase=0.0,
+                                                        offset=0.0, size=2))
+    r = by_name(check_loop(fast, x0, t_final, 1e-3, **FAST))["sampling"]
+    # channel 2 does not move: the period is channel 1's, 2 pi / 400 s = 15.7 samples of 1 ms
+    assert r.verdict == "WARN" and "15.7 samples per period of the reference" in r.message
+    assert r.evidence["samples_per_period"] == pytest.approx(2 * np.pi / 400 / 1e-3)
+    r = by_name(check_loop(fast, x0, t_final, 1e-4, **FAST))["sampling"]
+    assert r.verdict == "PASS" and r.evidence["samples_per_period"] == pytest.approx(157.08, abs=0.01)
+    expression = dataclasses.replace(loop, reference=FunctionReference(log_reference))
+    r = by_name(check_loop(expression, x0, t_final, 1e-3, **FAST))["sampling"]
+    assert r.verdict == "PASS" and r.evidence["period"] is None  # no period known: the horizon alone
+
+
+def test_run_warns_of_a_sample_period_too_long(tmp_path, run_cli):
+    proc = run_cli(["run", "robot-deadzone", "--t-final", "1", "--dt", "0.05", "--out", "OUT"], tmp_path)
+    warning = proc.stderr.splitlines()[0]
+    assert warning == ("fuzzadapt: warning: dt = 0.05 s leaves 20 samples over the 1 s horizon (fewer than 100): "
+                       "the sampled loop is far from the paper's continuous-time one")
+    assert (tmp_path / "OUT" / "robot-deadzone.csv").is_file()
+    proc = run_cli(["run", "robot-deadzone", "--t-final", "0.1", "--out", "OUT"], tmp_path)
+    assert proc.returncode == 0 and "warning" not in proc.stderr
+
+
+# --- a controller kind of its own: the checks read its protocol, nothing else --------------------
+
+@pytree_dataclass
+class SignFeedback:
+    """Not one of the paper's laws: ``v = -D S`` with D known, and one fuzzy system it declares
+    under a key of its own (only to be checked)."""
+
+    family = None
+    has_nussbaum = False
+
+    direction: jnp.ndarray
+    shape: FuzzyApproximator
+    relative_degrees: tuple = static()
+
+    def initial_state(self):
+        return {}
+
+    def __call__(self, x, xd, state):
+        return -self.direction * (xd - x)[::2], {}
+
+    def advance(self, state, dstate, dt):
+        return state
+
+    def observe(self, x, xd, state):
+        return {"S": (xd - x)[::2]}
+
+    def health_bounds(self):
+        return {}
+
+    def known_direction(self):
+        return self.direction
+
+    def fuzzy_systems(self):
+        return {"shape[0]": self.shape}
+
+    def fuzzy_outside(self, x, xd, v):
+        return self.shape.outside(x, (xd - x)[::2], v)
+
+    def nonsmooth_terms(self):
+        return ()
+
+
+def test_a_new_controller_kind_is_checked_from_its_protocol():
+    loop, x0, t_final, dt = loop_of("robot-deadzone")
+    basis = GridBasis(lo=[-1.0, -3.0], hi=[1.0, 3.0], sets=(3, 3))
+    for direction, verdict in (([1.0, 1.0], "PASS"), ([-1.0, 1.0], "FAIL")):
+        controller = SignFeedback(jnp.asarray(direction), FuzzyApproximator(basis, ("x1", "x3")), (2, 2))
+        assert isinstance(controller, Controller)
+        results = by_name(check_loop(dataclasses.replace(loop, controller=controller), x0, t_final, dt, samples=50,
+                                     run_seconds=0.01))
+        assert results["lemma1"].verdict == verdict and results["lemma1"].evidence["controller_direction"] == direction
+        assert results["lemma1"].assumption.endswith("3(a)")
+        assert results["equal-slopes"].verdict == "N/A"
+        # the domain: x1 and x3 from the declared system, the hull [-3, 3] for the others
+        assert results["lemma1"].evidence["domain"]["lo"] == [-1.0, -3.0, -3.0, -3.0]
+        assert set(results["coverage"].evidence["systems"]) == {"controller.shape[0]"}

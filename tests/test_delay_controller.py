@@ -147,6 +147,8 @@ def test_shipped_controller_values():
     (dict(gamma2=0.0), "gamma2"),
     (dict(gamma3=[250.0, -1.0]), "gamma3"),
     (dict(delta=-0.1), "delta"),
+    # ControllerMixin's own check, run before DelayController's (_pytree walks the MRO)
+    (dict(approximators=(FuzzyApproximator(UNIT, ("x1", "x2")),)), "`fuzzy` needs one fuzzy system per output"),
     (dict(rho_approximators=(FuzzyApproximator(UNIT, ("x1", "x2")),)), "rho_fuzzy"),
     (dict(rho_approximators=(FuzzyApproximator(UNIT, ("x1", "v2")), FuzzyApproximator(UNIT, ("x1", "x2")))),
      "take the state"),

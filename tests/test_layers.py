@@ -15,7 +15,7 @@ LAYERS = [
     ("components", ["plants", "actuators", "controllers", "delays"]),
     ("simulation", ["simulation"]),
     ("configuration", ["config", "runner"]),
-    ("results", ["metrics", "claims", "report", "plotting"]),
+    ("results", ["metrics", "claims", "report", "plotting", "provenance"]),
     ("workflows", ["reproduce", "sensitivity", "study", "long_runs", "online", "interop", "check", "campaign",
                    "sweep", "tune"]),
     ("command line", ["cli", "__init__", "__main__"]),

@@ -295,7 +295,7 @@ def test_time_checks(robot):
 def test_divergence_keeps_the_state(robot):
     ctrl, _ = robot
     before = snapshot(ctrl)
-    with pytest.raises(DivergenceError, match="not finite"):
+    with pytest.raises(DivergenceError, match=r"state x\[1\] = 1e\+308 exceeds the bound 1e\+06"):
         ctrl.step(ctrl.t + ctrl.dt, [1e308, 0.0, 1e308, 0.0])
     assert_same(snapshot(ctrl), before)
 

@@ -8,6 +8,7 @@ import os
 import sqlite3
 import subprocess
 import sys
+import types
 
 import numpy as np
 import pandas as pd
@@ -18,6 +19,7 @@ from hypothesis import strategies as st
 import fuzzadapt.sweep as sweep
 import fuzzadapt.tune as tune
 from fuzzadapt.errors import ConfigError
+from fuzzadapt.tune.gradient import check_differentiable
 from fuzzadapt.tune.spec import Param
 
 # the paper's robot at 1 kHz with a smooth law (tanh, no adaptation dead-zone): differentiable
@@ -75,6 +77,23 @@ def test_gradient_refuses_a_switching_law():
         tune.cost_and_gradient(SMOOTH | {"set": {}})
     with pytest.raises(ConfigError, match="modifications.deadzone"):
         tune.cost_and_gradient(SMOOTH | {"set": SMOOTH["set"] | {"controller.modifications.deadzone": [0.01, 0.01]}})
+
+
+def test_gradient_asks_the_controller_for_its_switches():
+    """A controller kind of its own says where its law switches (its protocol's nonsmooth_terms):
+    the gradient method needs nothing else of it."""
+    class Law:
+        def __init__(self, terms):
+            self.terms = terms
+
+        def nonsmooth_terms(self):
+            return self.terms
+
+    check_differentiable(types.SimpleNamespace(controller=Law(())))
+    with pytest.raises(ConfigError, match=r"but mine has controller.schedule = \[1, 2\] \(a lookup table\); "
+                                          r"controller.clip = 3 \(a saturation\); or use --method cmaes"):
+        check_differentiable(types.SimpleNamespace(controller=Law(("schedule = [1, 2] (a lookup table)",
+                                                                   "clip = 3 (a saturation)"))), "mine")
 
 
 def test_gradient_tuning_lowers_the_validation_cost():

@@ -7,9 +7,10 @@ tree structure (shapes, counts, choices of function) and must be hashable.
 A field says what it accepts with ``field(converter=...)``: on construction each converter is
 called as ``converter(value, name=..., owner=...)`` (``owner`` is the object being built, with the
 fields converted so far: the static fields first, then the leaves, each group in declaration
-order) and its result is stored. Then ``__check_init__``, if the class defines one, checks what
-involves several fields. This is the idea of equinox's ``field(converter=...)`` and
-``__check_init__``.
+order) and its result is stored. Then the ``__check_init__`` methods check what involves several
+fields: every class of the MRO that defines one in its own body has it called, base classes first,
+so a mixin's checks run without the subclass calling them. This is the idea of equinox's
+``field(converter=...)`` and ``__check_init__``.
 
 Unflattening bypasses ``__init__``, so converters and checks run only when a user builds an
 object, never on the tracers or placeholders JAX puts in the leaves.
@@ -44,9 +45,10 @@ def _post_init(self):
         convert = f.metadata.get("converter")
         if convert is not None:
             object.__setattr__(self, f.name, convert(getattr(self, f.name), name=f.name, owner=self))
-    check = getattr(self, "__check_init__", None)
-    if check is not None:
-        check()
+    for klass in reversed(type(self).__mro__):
+        check = klass.__dict__.get("__check_init__")
+        if check is not None:
+            check(self)
 
 
 def pytree_dataclass(cls):

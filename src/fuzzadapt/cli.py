@@ -5,7 +5,6 @@ Exit codes: 0 success; 1 a simulation diverged (reported, outputs still written)
 """
 
 import functools
-import math
 import sys
 from pathlib import Path
 
@@ -57,25 +56,37 @@ def list_cmd():
                    "e.g. --set controller.gamma1=[100,100] --set plant.x0[0]=0.3.")
 @_bad_input
 def run(scenario, out, t_final, dt, overrides):
-    """Simulate SCENARIO (a shipped name or a TOML file) and write its CSV and figure."""
-    from .config import load_scenario
+    """Simulate SCENARIO (a shipped name or a TOML file) and write its CSV and figure. A sample
+    period too long for the run (fewer than 100 samples over it, or 20 per period of the reference)
+    is warned about on stderr."""
+    from .check import sampling_warning
+    from .config import build, load_scenario
     from .metrics import paper_metrics
     from .reproduce import write_run
     from .runner import run_scenario
+    from .simulation.driver import default_record_dt, run_settings
 
     if t_final is not None and not t_final > 0:
         raise ConfigError(f"--t-final must be > 0, got {t_final}")
     if dt is not None and not dt > 0:
         raise ConfigError(f"--dt must be > 0, got {dt}")
     spec = load_scenario(scenario, overrides)
-    result = run_scenario(spec, t_final=t_final, dt=dt)
+    sim = spec.simulation
+    t_final, dt = sim.t_final if t_final is None else t_final, sim.dt if dt is None else dt
+    record_dt = default_record_dt(dt, sim.record_dt)
+    run_settings(t_final, dt, record_dt=record_dt)  # bad settings fail before the warning
+    warning = sampling_warning(build(spec)[0].reference, t_final, dt)
+    if warning is not None:
+        click.echo(f"fuzzadapt: warning: {warning}", err=True)
+    result = run_scenario(spec, t_final=t_final, dt=dt, record_dt=record_dt, window=(min(5.0, 0.5 * t_final), t_final),
+                          control_from=0.5)
     write_run(spec, result, out)
     t_end = float(result.t[-1]) if result.t.size else 0.0
-    m = paper_metrics(result, settle=min(5.0, 0.5 * t_end))
+    m = paper_metrics(result)
     summary = f"{spec.name}: {result.message}"
     if t_end > 0.5:
         summary += (f"; max|e| over [{m['window'][0]:g}, end] = {_short(m['max_e'])}, "
-                    f"max|v| over [0.5, end] = {_short(m['max_v'])}")
+                    f"max|v| over [{m['control_from']:g}, end] = {_short(m['max_v'])}")
     click.echo(summary)
     click.echo(f"wrote {out / (spec.name + '.csv')} and {out / (spec.name + '.png')}")
     if not result.success:
@@ -89,13 +100,15 @@ def run(scenario, out, t_final, dt, overrides):
 @click.option("--run", "run_seconds", type=float, default=2.0, show_default=True,
               help="Seconds of closed-loop run for the fuzzy-domain coverage (0 skips it).")
 @click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
+              help="Change one scenario value (repeatable), as for `fuzzadapt run`.")
 @_bad_input
-def check(scenario, samples, run_seconds, as_json):
+def check(scenario, samples, run_seconds, as_json, overrides):
     """Check the paper's assumptions numerically for SCENARIO: exit 0 when all hold, 1 when one
     fails (named in the last line)."""
     from .check import check_command
 
-    sys.exit(check_command(scenario, samples, run_seconds, as_json, click.echo))
+    sys.exit(check_command(scenario, samples, run_seconds, as_json, click.echo, overrides=overrides))
 
 
 @cli.command()
@@ -133,12 +146,13 @@ def study(out, quick, horizon, workers, docs, force):
     """Scenario x direction x Nussbaum x robust option x dt over a long horizon (the shipped campaign
     spec `study`): study.md, study.json, outcome-map.png, and the campaign's sweep.parquet. An
     interrupted study resumes: the same command computes only the missing runs."""
+    from .campaign.spec_model import check_horizon_workers
     from .io import write_json, write_text
     from .plotting import outcome_map, save_figure
     from .report import study_markdown
     from .study import run_study
 
-    _check_horizon_workers(horizon, workers)
+    check_horizon_workers(horizon, workers, "--{}")
     _check_docs(docs, ("study-paper", "study-counts"))
     rows, facts = run_study(out, quick=quick, horizon=horizon, workers=workers, force=force)
     horizon = rows[0]["horizon"] if rows else horizon
@@ -153,13 +167,6 @@ def study(out, quick, horizon, workers, docs, force):
 
         fill_regions(docs, {"study-paper": study_paper_table(rows), "study-counts": study_count_table(rows)})
         click.echo(f"rewrote the study tables of {docs}")
-
-
-def _check_horizon_workers(horizon, workers):
-    if horizon is not None and not (horizon > 0 and math.isfinite(horizon)):
-        raise ConfigError(f"--horizon must be a positive number of seconds, got {horizon}")
-    if workers is not None and workers < 1:
-        raise ConfigError(f"--workers must be >= 1, got {workers}")
 
 
 def _check_docs(docs, regions):
@@ -184,11 +191,12 @@ def _check_docs(docs, regions):
 def long_runs(out, horizon, workers, docs):
     """Every recommended -robust configuration over its horizon, and paper vs -robust over 10 s:
     long-runs.json and long-runs.md."""
+    from .campaign.spec_model import check_horizon_workers
     from .io import write_json, write_text
     from .long_runs import cost_rows, long_run_rows
     from .report import cost_table, fill_regions, long_runs_table
 
-    _check_horizon_workers(horizon, workers)
+    check_horizon_workers(horizon, workers, "--{}")
     _check_docs(docs, ("long-runs", "cost"))
     rows = long_run_rows(horizon=horizon, workers=workers)
     costs = cost_rows(workers=workers)
@@ -263,7 +271,7 @@ def sweep(spec, out, workers, batch, dask, quick, force, plot):
 def tune(spec, out, trials, method, workers, batch, dask, storage, quick, force):
     """Tune the values SPEC names (a file or a shipped spec) over its training conditions, then
     validate on held-out ones. Re-running the same command continues from the stored trials."""
-    from .tune import load_tune_spec, run as run_tuning
+    from .tune import load_tune_spec, run as run_tuning, validation_failure
 
     result = run_tuning(load_tune_spec(spec), out, trials=trials, method=method, workers=workers, batch=batch,
                         dask=dask, storage=storage, force=force, quick=quick)
@@ -272,9 +280,14 @@ def tune(spec, out, trials, method, workers, batch, dask, storage, quick, force)
         click.echo(f"no trial of {f['trials']} succeeded (see {out}/tune.md, trials.parquet)")
         sys.exit(1)
     tuned = next(v for v in result.validation if v["config"] == "tuned")
-    click.echo(f"best training cost {result.best_value:.6g} after {f['trials']} trials ({f['failed']} failed, "
-               f"{f['wall_s']:.1f} s); validation: {tuned['bounded']} of {tuned['runs']} bounded; "
-               f"wrote {out}/tuned.toml, tune.md, trials.parquet")
+    causes = ", ".join(f"{n} {cause}" for cause, n in f["failed_by_cause"].items())
+    click.echo(f"best training cost {result.best_value:.6g} after {f['trials']} trials ({f['failed']} failed"
+               + (f": {causes}" if causes else "") + f", {f['wall_s']:.1f} s); validation: {tuned['bounded']} of "
+               f"{tuned['runs']} bounded; wrote {out}/tuned.toml, tune.md, trials.parquet")
+    failure = validation_failure(result)
+    if failure is not None:
+        click.echo(failure)
+        sys.exit(1)
 
 
 def _plot_axes(plot, campaign):

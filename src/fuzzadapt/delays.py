@@ -2,7 +2,8 @@
 
 One delay per subsystem: ``x_tau = [x_1(t - tau_1(t)); ...; x_p(t - tau_p(t))]``.
 Assumption 8 asks ``0 <= tau_i(t) <= tau_i*`` and ``tau_i'(t) <= tau_bar_i < 1``;
-:func:`check_delays` enforces the first and warns about the second.
+:func:`check_delays` enforces the first and warns about the second, on the samples of
+:func:`sample_delays` (which ``fuzzadapt check`` reports).
 """
 
 import warnings
@@ -15,7 +16,10 @@ from ._pytree import field, pytree_dataclass, static
 from ._validate import inferred_size, size_of, vector
 from .errors import ConfigError
 
-__all__ = ["SinusoidalDelay", "FunctionDelay", "ConstantHistory", "FunctionHistory", "check_delays", "DelayWarning"]
+__all__ = ["SinusoidalDelay", "FunctionDelay", "ConstantHistory", "FunctionHistory", "check_delays", "sample_delays",
+           "time_grid", "DelayWarning", "MAX_GRID_INTERVALS"]
+
+MAX_GRID_INTERVALS = 200_000  # the most intervals of :func:`time_grid`
 
 
 class DelayWarning(UserWarning):
@@ -76,16 +80,34 @@ class FunctionHistory:
         return jnp.asarray(self.fn(t), dtype=float)
 
 
+def time_grid(t0, t_final, dt):
+    """One point per sample period on ``[t0, t_final]``, at most :data:`MAX_GRID_INTERVALS`
+    intervals (at least one): the grid on which the delays (Assumption 8) and ``fuzzadapt check``'s
+    reference (Assumption 1) are sampled."""
+    n = int(min(max(round((t_final - t0) / dt), 1), MAX_GRID_INTERVALS)) + 1
+    return np.linspace(float(t0), float(t_final), n)
+
+
+@jax.jit
+def _with_rates(delay, ts):
+    return jax.vmap(lambda t: jax.jvp(delay, (t,), (jnp.ones_like(t),)))(ts)
+
+
+def sample_delays(delay, ts):
+    """``(tau, tau')`` at the times ``ts`` (T,): two arrays (T, p), the derivative by ``jax.jvp``."""
+    tau, rate = (np.asarray(a) for a in _with_rates(delay, jnp.asarray(ts, dtype=float)))
+    return tau.reshape(len(ts), -1), rate.reshape(len(ts), -1)
+
+
 def check_delays(delay, t0, t_final, dt):
-    """Sample ``tau`` and its derivative on ``[t0, t_final]``; return ``tau_max`` over the run.
+    """Sample ``tau`` and its derivative on ``[t0, t_final]`` (:func:`time_grid`); return
+    ``tau_max`` over the run.
 
     Raises :class:`ConfigError` if any delay is negative; warns (:class:`DelayWarning`) naming the
     subsystem and the first time at which ``tau_i' >= 1`` (Assumption 8 fails there).
     """
-    n = int(min(max((t_final - t0) / dt, 1), 200_000)) + 1
-    ts = jnp.linspace(t0, t_final, n)
-    taus = np.asarray(jax.vmap(delay)(ts))
-    rates = np.asarray(jax.vmap(lambda t: jax.jvp(delay, (t,), (jnp.ones_like(t),))[1])(ts))
+    ts = time_grid(t0, t_final, dt)
+    taus, rates = sample_delays(delay, ts)
     if not np.all(np.isfinite(taus)):
         raise ConfigError("a delay tau_i(t) is not finite on the simulated interval")
     neg = np.argwhere(taus < 0)

@@ -28,6 +28,7 @@ import numpy as np
 
 from ._pytree import field, pytree_dataclass, static
 from ._validate import require, vector
+from .errors import ConfigError, limit
 
 __all__ = ["trimf", "trapmf", "uniform_partition", "partition_from_shapes", "GridBasis", "RuleVector",
            "RULE_CHUNK"]
@@ -100,13 +101,22 @@ def partition_from_shapes(z, lo, hi, n):
     return jnp.stack(sets)
 
 
+def _count(n):
+    """A whole number for a message: exact up to 15 digits, then rounded (a huge int has no str)."""
+    if n < 10**15:
+        return str(n)
+    return f"{float(n):.3g}" if n.bit_length() < 1000 else f"about 1e{n.bit_length() * math.log10(2):.0f}"
+
+
 def _sets(value, k):
     """Sets per input as a tuple of k ints >= 2 (one number is used for every input)."""
     sets = tuple(int(n) for n in np.atleast_1d(value))
     if len(sets) == 1 and k > 1:
         sets = sets * k
     require(len(sets) == k, f"`sets` must have one entry per input ({k}), got {len(sets)}")
-    require(np.all(np.asarray(sets) >= 2), f"`sets` must be at least 2 per input, got {list(sets)}")
+    if not all(n >= 2 for n in sets):
+        shown = ", ".join(_count(n) if n >= 0 else "-" + _count(-n) for n in sets[:8]) + (", ..." if k > 8 else "")
+        raise ConfigError(f"`sets` must be at least 2 per input, got [{shown}]")
     return sets
 
 
@@ -129,6 +139,15 @@ class GridBasis:
     def __check_init__(self):
         require(np.all(np.asarray(self.lo) < np.asarray(self.hi)),
                 f"each interval needs lo < hi, got lo={np.asarray(self.lo).tolist()}, hi={np.asarray(self.hi).tolist()}")
+        most = limit("FUZZADAPT_MAX_RULES")
+        digits = sum(math.log10(n) for n in self.sets)  # not prod(sets) first: 10^6 factors take minutes
+        if digits >= 300 or math.prod(self.sets) > most:  # refused before psi or theta exists
+            shown = ", ".join(_count(n) for n in self.sets[:8]) + (", ..." if len(self.sets) > 8 else "")
+            inputs = f" ({len(self.sets)} inputs)" if len(self.sets) > 8 else ""
+            rules = _count(math.prod(self.sets)) if digits < 300 else f"about 1e{digits:.0f}"
+            raise ConfigError(f"`sets` [{shown}]{inputs} make {rules} rules (8 bytes each in every vector over the "
+                              f"rules), more than the limit of {most} rules per fuzzy system "
+                              "(set FUZZADAPT_MAX_RULES to raise it)")
 
     @property
     def n_inputs(self):
@@ -136,8 +155,8 @@ class GridBasis:
 
     @property
     def size(self):
-        """Number of rules, ``prod(sets)``."""
-        return int(np.prod(self.sets))
+        """Number of rules, ``prod(sets)`` (a Python int: no int64 overflow)."""
+        return math.prod(self.sets)
 
     def memberships(self, z):
         """Memberships of each input: a tuple of arrays, the j-th of shape ``(sets[j],)``."""

@@ -18,8 +18,6 @@ import os
 
 from tqdm.auto import tqdm
 
-from .errors import ConfigError
-
 __all__ = ["BASES", "robust_names", "long_run_rows", "cost_rows"]
 
 BASES = ("robot-deadzone", "robot-backlash", "delay-deadzone", "delay-backlash")
@@ -92,22 +90,19 @@ def _parallel(fn, jobs, workers, progress, desc):
     return results
 
 
-def _check(horizon, workers):
-    if horizon is not None and not (horizon > 0 and math.isfinite(horizon)):
-        raise ConfigError(f"`horizon` must be a positive number of seconds, got {horizon}")
-    if workers is not None and workers < 1:
-        raise ConfigError(f"`workers` must be >= 1, got {workers}")
-
-
 def long_run_rows(horizon=None, bases=BASES, workers=None, progress=True):
     """One row per recommended configuration over ``horizon`` (default: the file's, 600 s)."""
-    _check(horizon, workers)
+    from .campaign.spec_model import check_horizon_workers
+
+    check_horizon_workers(horizon, workers)
     jobs = [(base, direction, name, horizon) for base, direction, name in robust_names(bases)]
     return _parallel(_long_row, jobs, workers, progress, "long runs")
 
 
 def cost_rows(bases=BASES, workers=None, progress=True):
     """Paper vs ``-robust`` over the paper's 10 s, the paper's direction."""
-    _check(None, workers)
+    from .campaign.spec_model import check_horizon_workers
+
+    check_horizon_workers(None, workers)
     jobs = [(base, name) for base in bases for name in (base, f"{base}-robust")]
     return _parallel(_cost_row, jobs, workers, progress, "10 s runs")

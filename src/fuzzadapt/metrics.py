@@ -2,7 +2,13 @@
 
 import numpy as np
 
-__all__ = ["max_abs", "rms", "total_variation_rate", "paper_metrics"]
+__all__ = ["max_abs", "rms", "total_variation_rate", "paper_metrics", "chattering", "chattering_line", "CHATTER_RATIO"]
+
+#: v_i chatters when its total variation per second over the judging window exceeds this many
+#: times its peak |v_i|: a smooth sinusoid of full amplitude travels 4 f times its amplitude per
+#: second, so the threshold is what a 12.5 Hz oscillation would travel; the shipped smooth
+#: configurations measure about 1 per second, the paper's Sign(S) law 2 500 to 8 000.
+CHATTER_RATIO = 50.0
 
 
 def _window(result, t_start, t_end):
@@ -36,14 +42,20 @@ def total_variation_rate(result, signal, t_start=0.0, t_end=np.inf):
     return np.abs(np.diff(s, axis=0)).sum(axis=0) / (t[-1] - t[0])
 
 
-def paper_metrics(result, settle=5.0, control_from=0.5):
-    """The figures the paper's plots show, as numbers (lists per channel).
+def paper_metrics(result):
+    """The figures the paper's plots show, as numbers (lists per channel), from every sample.
 
-    ``e0``: |e_i(0)|; ``max_e`` / ``max_edot``: max |e_i| and |e_i'| over ``[settle, end]``;
-    ``max_v``: max |v_i| over ``[control_from, end]`` (panel (d)); ``rms_e`` over
-    ``[settle, end]``; ``chattering_v``: total variation of v per second over ``[settle, end]``.
+    ``max_e``, ``rms_e`` and ``chattering_v`` (total variation of v per second) over the judging
+    window of the run's in-loop metrics (``result.metrics["window"]``: pass ``window`` and
+    ``control_from`` to :func:`~fuzzadapt.runner.run_scenario`), ``max_v`` from its
+    ``control_from`` on, and ``energy`` over the run, all accumulated at every sample, not read
+    from the record. ``e0``: |e_i(0)|; ``max_edot``: max |e_i'| over the window on the record grid
+    (e' is a state, continuous, so the record does not hide its peaks the way it can hide a
+    chattering v).
     """
     end = float(result.t[-1]) if result.t.size else 0.0
+    m = result.metrics
+    w0, w1 = m["window"]
     edot = np.stack([result.error_derivative(i, 1) if r > 1 else np.full_like(result.t, np.nan)
                      for i, r in enumerate(result.relative_degrees)], axis=1)
 
@@ -55,16 +67,54 @@ def paper_metrics(result, settle=5.0, control_from=0.5):
         "message": result.message,
         "t_end": end,
         "e0": tolist(np.abs(result.e[0])) if result.t.size else [],
-        "max_e": tolist(max_abs(result, result.e, settle)),
-        "max_edot": tolist(max_abs(result, edot, settle)),
-        "max_v": tolist(max_abs(result, result.v, control_from)),
-        "rms_e": tolist(rms(result, result.e, settle)),
-        "chattering_v": tolist(total_variation_rate(result, result.v, settle)),
-        "window": [settle, end],
+        "max_e": tolist(m["max_e"]),
+        "max_edot": tolist(max_abs(result, edot, w0, w1)),
+        "max_v": tolist(m["max_v"]),
+        "rms_e": tolist(m["rms_e"]),
+        "chattering_v": tolist(m["tv"]),
+        "energy": tolist(m["energy"]),
+        "window": [w0, w1],
+        "control_from": m["control_from"],
     }
+    out["chattering"] = chattering(result)
     if result.zeta is not None and result.t.size:
         out["zeta_final"] = float(result.zeta[-1])
         out["zeta_max"] = float(np.max(np.abs(result.zeta)))
     if "k0" in result.signals and result.t.size:
         out["k0_final"] = tolist(result.signals["k0"][-1])
     return out
+
+
+def chattering(result, ratio=CHATTER_RATIO):
+    """The outputs whose control chatters (:data:`CHATTER_RATIO`), from every sample: a list of
+    ``{"output": i (1-based), "rate": total variation of v_i per second over the judging window,
+    "peak": max |v_i|, "ratio": rate / peak, "band": the mean over the window's record intervals of
+    max v_i - min v_i within the interval}`` (empty when none chatters)."""
+    m = result.metrics
+    w0, w1 = m["window"]
+    rows = result.window(w0, w1) & (result.t < w1 - 1e-12)
+    width = result.signals["v_max"] - result.signals["v_min"]
+    out = []
+    for i, (rate, peak) in enumerate(zip(np.atleast_1d(m["tv"]), np.atleast_1d(m["max_v"]))):
+        if np.isfinite(rate) and peak > 0 and rate > ratio * peak:
+            band = float(width[rows, i].mean()) if rows.any() else float("nan")
+            out.append({"output": i + 1, "rate": float(rate), "peak": float(peak), "ratio": float(rate / peak),
+                        "band": band})
+    return out
+
+
+def chattering_line(result, entries=None):
+    """One line saying that and how the control chatters, or None: what ``fuzzadapt run`` prints."""
+    entries = chattering(result) if entries is None else entries
+    if not entries:
+        return None
+    w0, w1 = result.metrics["window"]
+    record_dt = float(result.t[1] - result.t[0]) if result.t.size > 1 else result.dt
+    parts = []
+    for c in entries:
+        text = (f"v{c['output']} travels {c['rate']:.3g} per second, {c['ratio']:.3g} times its peak "
+                f"|v{c['output']}| = {c['peak']:.3g}")
+        if record_dt > result.dt * (1 + 1e-9):
+            text += f" (it spans {c['band']:.3g} on average within a {record_dt * 1e3:g} ms record interval)"
+        parts.append(text)
+    return f"chattering over [{w0:g}, {w1:g}] s: " + "; ".join(parts)

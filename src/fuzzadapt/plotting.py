@@ -2,6 +2,10 @@
 
 (a) e1 dotted and e1' solid; (b) e2 and e2'; (c) v1 dotted and v2 solid over [0, 10];
 (d) the same over [0.5, 10].
+
+Text that comes from a file (a scenario's title, varied paths and values) is drawn as plain text,
+never parsed as mathtext (``$x^$`` would be an error after the CSV was written), and a title is cut
+at :data:`TITLE_CHARS` characters.
 """
 
 import matplotlib
@@ -13,7 +17,24 @@ import matplotlib.pyplot as plt  # noqa: E402
 from .io import atomic_write  # noqa: E402
 
 __all__ = ["paper_figure", "outcome_map", "save_figure", "sweep_map", "sweep_scatter", "sweep_histogram",
-           "tune_history"]
+           "tune_history", "TITLE_CHARS"]
+
+#: The longest title drawn (characters); a longer one is cut with "...".
+TITLE_CHARS = 300
+
+#: Text properties of text that comes from a file: plain text, no mathtext, no TeX.
+PLAIN = {"parse_math": False, "usetex": False}
+
+
+def _plain(text, most=TITLE_CHARS):
+    """``text`` for a figure: printable characters only, at most ``most`` of them."""
+    text = "".join(c if c.isprintable() else " " for c in str(text)[: most + 1])
+    return text if len(text) <= most else text[: most - 3] + "..."
+
+
+def _label(text):
+    """A legend label from a file: ``$`` escaped (legend entries take no text properties)."""
+    return _plain(text).replace("$", r"\$")
 
 
 def paper_figure(result, title="", zoom_from=0.5):
@@ -39,7 +60,7 @@ def paper_figure(result, title="", zoom_from=0.5):
         ax.legend(loc="upper right")
         ax.grid(alpha=0.3)
     status = "" if result.success else f"  [{result.message}]"
-    fig.suptitle(f"{title}{status}")
+    fig.suptitle(_plain(title) + _plain(status), **PLAIN)
     return fig
 
 
@@ -102,14 +123,14 @@ def sweep_map(frame, x, y, title=""):
     ax.scatter(xs[ok] + jx[ok], ys[ok] + jy[ok], c="#2e8b57", s=18, label=f"bounded ({ok.sum()})")
     ax.scatter(xs[~ok] + jx[~ok], ys[~ok] + jy[~ok], c="#c0392b", marker="x", s=22, label=f"diverged ({(~ok).sum()})")
     if x_labels is not None:
-        ax.set_xticks(range(len(x_labels)), x_labels)
+        ax.set_xticks(range(len(x_labels)), [_plain(v) for v in x_labels], **PLAIN)
     if y_labels is not None:
-        ax.set_yticks(range(len(y_labels)), y_labels)
-    ax.set_xlabel(x)
-    ax.set_ylabel(y)
+        ax.set_yticks(range(len(y_labels)), [_plain(v) for v in y_labels], **PLAIN)
+    ax.set_xlabel(_plain(x), **PLAIN)
+    ax.set_ylabel(_plain(y), **PLAIN)
     ax.legend(loc="best", fontsize=8)
     ax.grid(alpha=0.3)
-    ax.set_title(title or f"bounded / diverged over {x} and {y}", fontsize=9)
+    ax.set_title(_plain(title or f"bounded / diverged over {x} and {y}"), fontsize=9, **PLAIN)
     return fig
 
 
@@ -127,10 +148,10 @@ def sweep_scatter(frame, parameters, metrics=("max_e", "rms_e", "tv")):
             positions, labels = _axis_values(frame, param)
             ax.scatter(positions[ok], values[ok], s=10, alpha=0.7)
             if labels is not None:
-                ax.set_xticks(range(len(labels)), labels)
+                ax.set_xticks(range(len(labels)), [_plain(v) for v in labels], **PLAIN)
             if np.all(values[ok] > 0):
                 ax.set_yscale("log")
-            ax.set_xlabel(param, fontsize=8)
+            ax.set_xlabel(_plain(param), fontsize=8, **PLAIN)
             ax.set_ylabel(metric, fontsize=8)
             ax.grid(alpha=0.3)
     fig.suptitle("windowed metrics of the bounded runs against the varied values", fontsize=9)
@@ -150,7 +171,7 @@ def sweep_histogram(frame, metric="max_e", by=None):
     for v, mask in groups:
         data = values[mask & np.isfinite(values)]
         if data.size:
-            ax.hist(data, bins=bins, alpha=0.6, label=f"{by} = {v}" if by else None)
+            ax.hist(data, bins=bins, alpha=0.6, label=_label(f"{by} = {v}") if by else None)
     if not np.isscalar(bins):
         ax.set_xscale("log")
     ax.set_xlabel(metric)

@@ -12,7 +12,7 @@ These are :class:`typing.Protocol` classes: a component satisfies one by having 
 without inheriting from it; ``isinstance(obj, Plant)`` checks that the methods exist.
 """
 
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import jax
 
@@ -82,9 +82,23 @@ class Controller(Protocol):
 
     Static: ``relative_degrees``, and choices such as the Nussbaum function or the robust term's
     kind. Leaves: gains, fuzzy-set intervals, initial values.
+
+    A controller also declares what the rest of the package needs to know of it, so that nothing
+    tests for its attributes or its class: ``family`` and ``has_nussbaum`` (class attributes),
+    :meth:`known_direction`, :meth:`fuzzy_systems` and :meth:`fuzzy_outside` (what it reads, for
+    ``fuzzadapt check`` and the in-loop metrics), :meth:`nonsmooth_terms` (for gradient tuning) and
+    :meth:`health_bounds` (for the divergence checks).
     """
 
     relative_degrees: tuple
+    #: the paper's controller whose assumptions apply: ``1`` (Section 3.1, (38)-(41), and Remark 4's
+    #: (49)-(51): Assumptions 3 and 4), ``2`` (Section 3.2, (63)-(68): Assumption 5, not 4), or
+    #: ``None`` (none of the paper's laws)
+    family: ClassVar[int | None]
+    #: whether the control direction is searched by a Nussbaum gain N(zeta) ((38), (63)): then
+    #: :meth:`observe` records ``"zeta"`` and ``"N"``, and the single gain needs D = I or D = -I
+    #: (Lemma 1, Assumptions 3(a), 5(a))
+    has_nussbaum: ClassVar[bool]
 
     def initial_state(self) -> State:
         """The adaptive state at t0, a dict of arrays (theta, k0, zeta, ...)."""
@@ -104,6 +118,25 @@ class Controller(Protocol):
     def health_bounds(self) -> dict:
         """``{signal name: bound}``: a recorded signal (a key of :meth:`observe`) whose magnitude
         beyond its bound means the run has diverged (e.g. ``{"zeta": 25.0}``); ``{}`` for none."""
+
+    def known_direction(self) -> Array | None:
+        """The diagonal of D of Lemma 1 (eq. 23) that the law takes as known, shape (p,), entries
+        +1 or -1 (Remark 4); ``None`` where it assumes none (a Nussbaum search, an open loop)."""
+
+    def fuzzy_systems(self) -> dict:
+        """``{label: FuzzyApproximator}``: every fuzzy system of the law (eq. 34), labelled by its
+        key in the scenario's ``[controller]`` section, indexed from 0 as ``--set`` paths are
+        (``"fuzzy[0]"`` for theta_1^T psi_1, ``"rho_fuzzy[0]"`` for W_1^T phi_1); ``{}`` for none."""
+
+    def fuzzy_outside(self, x: Array, xd: Array, v: Array) -> Array:
+        """A boolean scalar: whether an input of one of :meth:`fuzzy_systems` lies outside its
+        interval at state ``x``, desired state ``xd`` and control ``v`` (always False for none)."""
+
+    def nonsmooth_terms(self) -> tuple:
+        """The switches of the law (where it is not differentiable in the state or its parameters,
+        so that forward-mode gradients through a run say nothing of the cost's trend), one text
+        each naming its key in ``[controller]`` and the smooth choice, e.g. ``'robust = "sign"
+        (Sign: set controller.robust = "tanh" or "arctan")'``; ``()`` for a smooth law."""
 
 
 @runtime_checkable

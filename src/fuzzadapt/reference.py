@@ -11,7 +11,7 @@ import jax.numpy as jnp
 from ._pytree import field, pytree_dataclass, static
 from ._validate import inferred_size, size_of, vector
 
-__all__ = ["Sinusoid", "FunctionReference", "derivatives", "desired_state"]
+__all__ = ["Sinusoid", "FunctionReference", "derivatives", "desired_state", "desired_at"]
 
 
 @pytree_dataclass
@@ -54,3 +54,10 @@ def desired_state(ref_derivs, relative_degrees):
     xd = jnp.concatenate([ref_derivs[:r, i] for i, r in enumerate(relative_degrees)])
     ydr = jnp.stack([ref_derivs[r, i] for i, r in enumerate(relative_degrees)])
     return xd, ydr
+
+
+def desired_at(reference, relative_degrees, t):
+    """The desired state ``x_d(t)`` (n,) of eq. (19): the reference and its derivatives up to
+    ``r_i - 1``, stacked per output; what the controller reads at a sample, in the simulator
+    (:func:`fuzzadapt.simulation.step.desired`) and in :class:`~fuzzadapt.online.OnlineController`."""
+    return desired_state(derivatives(reference, t, max(relative_degrees)), relative_degrees)[0]

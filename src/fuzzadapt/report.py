@@ -8,7 +8,7 @@ import math
 
 from .claims import CLAIMS, holds
 from .io import write_json, write_text
-from .metrics import paper_metrics
+from .metrics import CHATTER_RATIO, paper_metrics
 
 __all__ = ["reproduction_metrics", "write_metrics", "write_report", "study_markdown", "direction_section",
            "sensitivity_section", "study_paper_table", "study_count_table", "long_runs_table", "cost_table",
@@ -41,6 +41,7 @@ def write_report(metrics, path, extra_sections=()):
         "",
         "Each row is one scenario run as shipped (the paper's parameters, dt and horizon from the file).",
         "Errors are e_i = y_di - y_i; windows: errors over [5, 10] s, control over [0.5, 10] s (panel (d)).",
+        "Every figure but abs(e_i(0)) and max abs(e_i') comes from every sample (dt), not from the 1 kHz record.",
         "",
         "| scenario | figure | paper's claim | success | abs(e_i(0)) | max abs(e_i), 5-10 s | max abs(e_i'), 5-10 s | max abs(v_i), 0.5-10 s | within thresholds |",
         "|---|---|---|---|---|---|---|---|---|",
@@ -64,6 +65,14 @@ def write_report(metrics, path, extra_sections=()):
             f"| {name} | {m['dt']:g} | {m.get('zeta_final', float('nan')):.4g} | {_fmt(m.get('k0_final', []))} | "
             f"{m['timing'].get('compile_s', 0):.2f} | {m['timing'].get('run_s', 0):.2f} |"
         )
+    chatter = [(name, c) for name, m in metrics.items() for c in m.get("chattering", [])]
+    lines += ["", "Chattering (total variation of v_i per second over the error window beyond "
+              f"{CHATTER_RATIO:g} times its peak abs(v_i), at every sample):", ""]
+    if chatter:
+        lines += ["| scenario | output | travel per second | times the peak | mean spread within 1 ms |", "|---|---|---|---|---|"]
+        lines += [f"| {name} | v{c['output']} | {c['rate']:.3g} | {c['ratio']:.3g} | {c['band']:.3g} |" for name, c in chatter]
+    else:
+        lines.append("none.")
     for section in extra_sections:
         lines += [""] + list(section)
     write_text(path, "\n".join(lines) + "\n")

@@ -47,9 +47,12 @@ def control_directions(names, samples=1000, seed=0, box=2.0):
 
 
 def write_run(scenario, result, out):
-    """``out/<name>.csv`` and ``out/<name>.png`` (the paper's figure layout) of one run."""
+    """``out/<name>.csv`` and ``out/<name>.png`` (the paper's figure layout) of one run; a name
+    that is no plain file name (``..``, 300 characters) is a ConfigError before anything is written."""
+    from .config.base import check_name
     from .plotting import paper_figure, save_figure
 
+    check_name(scenario, scenario.source or scenario.name)
     out = Path(out)
     result.to_csv(out / f"{scenario.name}.csv")
     save_figure(paper_figure(result, scenario.title or scenario.name), out / f"{scenario.name}.png")
@@ -61,6 +64,7 @@ def reproduce(out="results", only=(), log=None):
 
     ``log(text)`` receives progress lines. A bad ``only`` raises before anything is written.
     """
+    from .claims import CLAIMS
     from .report import direction_section, reproduction_metrics, sensitivity_section, write_metrics, write_report
     from .runner import run_scenario
 
@@ -71,7 +75,8 @@ def reproduce(out="results", only=(), log=None):
     runs = {}
     for name, spec in specs.items():
         log(f"running {name} ...")
-        result = run_scenario(spec)
+        claim = CLAIMS[name]
+        result = run_scenario(spec, window=(claim.settle, spec.simulation.t_final), control_from=claim.control_from)
         write_run(spec, result, out)
         runs[name] = (spec, result)
     metrics = reproduction_metrics(runs)

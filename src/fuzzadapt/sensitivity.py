@@ -6,7 +6,6 @@ each cell is the max |e_i| over [5, 10] s and whether the run stayed bounded (fo
 """
 
 from .config import parse_scenario, scenario_data
-from .metrics import max_abs
 from .runner import run_scenario
 
 __all__ = ["DELAY_LEVELS", "INITIAL_STATES", "delay_sensitivity"]
@@ -30,13 +29,13 @@ def delay_sensitivity(names, levels=DELAY_LEVELS, initial_states=INITIAL_STATES,
     for name in names:
         for level in levels:
             for x0 in initial_states:
-                r = run_scenario(_variant(name, level, x0), progress=progress)
+                r = run_scenario(_variant(name, level, x0), progress=progress, window=(5.0, 10.0))
                 rows.append({
                     "scenario": name,
                     "tau": level,
                     "x0": list(x0),
                     "bounded": r.success,
-                    "max_e": [float(v) for v in max_abs(r, r.e, 5.0, 10.0)],
+                    "max_e": [float(v) for v in r.metrics["max_e"]],  # every sample over [5, 10] s
                     "message": r.message,
                 })
     return rows

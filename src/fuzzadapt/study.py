@@ -14,8 +14,6 @@ thing each, and ``recommended`` is the shipped ``<scenario>-robust`` configurati
 import dataclasses
 import math
 
-from .errors import ConfigError
-
 __all__ = ["OPTIONS", "NUSSBAUM", "SPEC", "study_spec", "grid", "key", "last_window", "run_study", "study_row"]
 
 SPEC = "study"
@@ -115,11 +113,9 @@ def run_study(out, quick=False, horizon=None, workers=None, progress=True, force
     campaign (another horizon, or the quick study) is refused unless ``force``.
     """
     from .campaign import expand, run as run_campaign
+    from .campaign.spec_model import check_horizon_workers
 
-    if horizon is not None and not (horizon > 0 and math.isfinite(horizon)):
-        raise ConfigError(f"`horizon` must be a positive number of seconds, got {horizon}")
-    if workers is not None and workers < 1:
-        raise ConfigError(f"`workers` must be >= 1, got {workers}")
+    check_horizon_workers(horizon, workers)
     spec = study_spec(quick, horizon)
     points = {r.index: _point(spec, r) for r in expand(spec)}
     frame = run_campaign(spec, out, workers=workers, force=force, progress=progress)

@@ -1,7 +1,9 @@
 """Campaigns: sweeps and Monte-Carlo over any scenario value, on one machine's cores, batched on a
 device, or on a Dask cluster; results in a table that survives interruption.
 
-- :mod:`.spec`: the spec file (base, horizon, window, ``[grid]``, ``[random]``) and its runs;
+- :mod:`.spec_model`: what every spec file has (base, horizon, dt, window, ``[grid]``, ``[random]``,
+  ``[[cases]]``, ``set``) as pydantic models, shared by campaign and tuning specs;
+- :mod:`.spec`: the campaign spec and its runs;
 - :mod:`.runs`: one run (the base with its values set, built, its metrics summarised in the loop);
 - :mod:`.engines`: inline, processes, batched (``vmap``), Dask;
 - :mod:`.store`: ``sweep.parquet`` and ``sweep.json`` in the output folder, and resuming.
@@ -13,6 +15,7 @@ import dataclasses
 import time
 
 from ..errors import ConfigError
+from ..simulation.driver import check_run
 from .engines import make_engine
 from .runs import Settings, prepare
 from .spec import CampaignSpec, Case, expand, load_spec, run_key, spec_names
@@ -66,6 +69,7 @@ def plan(spec):
     for r in runs:
         try:
             loop, x0, run_settings, data, effective = prepare(settings[r.case], r.values)
+            check_run(loop, run_settings["t_final"], run_settings["dt"], record_dt=run_settings["record_dt"])
             if spec.window is not None and spec.window[1] > run_settings["t_final"] + 1e-12:
                 raise ConfigError(f"window: ends at {spec.window[1]:g} s, after the horizon ({run_settings['t_final']:g} s)")
         except ConfigError as exc:

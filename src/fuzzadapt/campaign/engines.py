@@ -25,6 +25,7 @@ import os
 
 from ..errors import ConfigError
 from .runs import evaluate, evaluate_batch, prepare
+from .spec_model import check_horizon_workers
 
 __all__ = ["Inline", "Processes", "Batched", "Dask", "make_engine", "compilation_cache_dir"]
 
@@ -171,8 +172,7 @@ def make_engine(workers=None, batch=None, dask=None):
     the processes or a local Dask cluster). Default: one process per core."""
     if batch is not None and dask is not None:
         raise ConfigError("--batch and --dask are alternatives: give one")
-    if workers is not None and workers < 1:
-        raise ConfigError(f"--workers must be >= 1, got {workers}")
+    check_horizon_workers(None, workers, "--{}")
     if batch is not None:
         if batch < 1:
             raise ConfigError(f"--batch must be >= 1, got {batch}")

@@ -68,13 +68,13 @@ def prepare(settings, values):
     """``(loop, x0, run settings dict, full tables, values as set)`` of a run, validated (a
     ConfigError names the run's path or key)."""
     from ..config import build, parse_scenario
+    from ..simulation.driver import default_record_dt
 
     data, effective = scenario_for(settings, values)
     scenario = parse_scenario(data, settings.label)
     loop, x0 = build(scenario)
     sim = scenario.simulation
-    record_dt = sim.record_dt if sim.record_dt is not None and sim.record_dt >= sim.dt else max(sim.dt, 1.0e-3)
-    run = {"t_final": sim.t_final, "dt": sim.dt, "record_dt": record_dt}
+    run = {"t_final": sim.t_final, "dt": sim.dt, "record_dt": default_record_dt(sim.dt, sim.record_dt)}
     return loop, x0, run, data, effective
 
 

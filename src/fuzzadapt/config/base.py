@@ -3,16 +3,29 @@
 A file may start from another scenario with ``base = "<name or path>"`` and override keys
 (tables are merged key by key; a table with another ``kind`` replaces the base's whole), which is
 how the variants are written. A relative ``base`` path is taken from the file's folder.
+
+What a file may ask for is bounded before it is parsed further (README, "Limits"): its size
+(``FUZZADAPT_MAX_FILE_BYTES``), how deeply its tables and arrays nest (``FUZZADAPT_MAX_NESTING``)
+and how many files its ``base`` chain holds (``FUZZADAPT_MAX_BASE_CHAIN``); a name that is no
+file (a symlink loop, a NUL byte, a name too long) is a :class:`ConfigError` like a missing one.
 """
 
+import errno
 import importlib.resources
+import os
+import re
+import stat
 import tomllib
 from pathlib import Path
 
-from ..errors import ConfigError
+from ..errors import ConfigError, limit
 from .scenario import parse_scenario, schema_allows
 
-__all__ = ["scenario_names", "scenario_data", "merge_tables", "load_scenario", "read_toml"]
+__all__ = ["scenario_names", "scenario_data", "merge_tables", "load_scenario", "read_toml", "check_nesting",
+           "check_name"]
+
+# a shipped scenario's (or spec's) name: a plain file-name stem, looked up in the package only
+_SHIPPED = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")
 
 
 def _scenario_dir():
@@ -24,35 +37,146 @@ def scenario_names():
     return sorted(p.name[:-5] for p in _scenario_dir().iterdir() if p.name.endswith(".toml"))
 
 
+def _shipped(folder, source):
+    """The shipped file named ``source`` in ``folder``, or None."""
+    if not (isinstance(source, str) and _SHIPPED.fullmatch(source)):
+        return None
+    path = folder / f"{source}.toml"
+    try:
+        return path if path.is_file() else None
+    except (OSError, ValueError):
+        return None
+
+
+def _is_file(source):
+    """Whether ``source`` names a regular file (False for any name the OS refuses)."""
+    try:
+        return Path(source).is_file()
+    except (OSError, ValueError):
+        return False
+
+
+def _read_file(source, what, names):
+    """The text of the file ``source``: refused (a ConfigError) when it is no regular file, cannot
+    be read, is not UTF-8, or is larger than ``FUZZADAPT_MAX_FILE_BYTES``."""
+    unknown = f"unknown {what} `{source}`: neither a shipped {what} ({', '.join(names)}) nor a file"
+    try:
+        info = os.stat(source)
+    except ValueError:  # a NUL byte
+        raise ConfigError(f"{unknown} (the name holds a NUL byte)") from None
+    except OSError as exc:
+        if exc.errno in (errno.ENOENT, errno.ENOTDIR):
+            raise ConfigError(unknown) from None
+        raise ConfigError(f"{what} `{source}`: cannot read the file ({exc.strerror or exc})") from None
+    if not stat.S_ISREG(info.st_mode):
+        raise ConfigError(f"{unknown} (it is {'a folder' if stat.S_ISDIR(info.st_mode) else 'not a regular file'})")
+    most = limit("FUZZADAPT_MAX_FILE_BYTES")
+    too_big = ConfigError(f"{source}: the file is more than {most} bytes, the limit for a {what} file "
+                          "(set FUZZADAPT_MAX_FILE_BYTES to raise it)")
+    if info.st_size > most:
+        raise too_big
+    try:
+        with open(source, "rb") as f:
+            raw = f.read(most + 1)  # a file that grows, or reports no size, is bounded as well
+        if len(raw) > most:
+            raise too_big
+        return raw.decode("utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{source}: cannot read the file ({exc})") from None
+
+
 def read_toml(source, what="scenario", shipped_dir=None):
-    """``(dict, label)`` from a shipped name or a file path."""
+    """``(dict, label)`` from a shipped name or a file path (errors: :class:`ConfigError`)."""
     folder = _scenario_dir() if shipped_dir is None else shipped_dir
-    shipped = folder / f"{source}.toml"
-    if shipped.is_file():
+    if not isinstance(source, str):
+        raise ConfigError(f"a {what} is named by a string (a shipped name or a path), got {source!r}")
+    shipped = _shipped(folder, source)
+    if shipped is not None:
         text, label = shipped.read_text(), f"{source}.toml"
     else:
-        path = Path(source)
-        if not path.is_file():
-            names = sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
-            raise ConfigError(f"unknown {what} `{source}`: neither a shipped {what} ({', '.join(names)}) nor a file")
-        try:
-            text = path.read_text()
-        except (OSError, UnicodeDecodeError) as exc:
-            raise ConfigError(f"{source}: cannot read the file ({exc})") from None
-        label = str(path)
+        names = sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+        text, label = _read_file(source, what, names), source
+    most = limit("FUZZADAPT_MAX_NESTING")
     try:
-        return tomllib.loads(text), label
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{label}: not valid TOML ({exc})") from None
+    except RecursionError:  # tomllib parses nested arrays and inline tables recursively
+        raise ConfigError(f"{label}: {_deep_value(text, most)}arrays or inline tables nested more deeply than the "
+                          f"limit of {most} levels (set FUZZADAPT_MAX_NESTING to raise it)") from None
+    except ValueError as exc:  # e.g. an integer of more than 4300 digits
+        raise ConfigError(f"{label}: not valid TOML ({exc})") from None
+    check_nesting(data, label)
+    return data, label
+
+
+def _deep_value(text, most):
+    """``"line N, `key`: "`` where the brackets of ``text`` (outside strings and comments) first
+    nest deeper than ``most``, or ``""`` (for a message: tomllib's RecursionError tells no place)."""
+    depth, line, start, key, i, n = 0, 1, 1, "", 0, len(text)
+    while i < n:
+        c = text[i]
+        if c == "\n":
+            line += 1
+        elif c == "#":
+            i = text.find("\n", i)
+            if i < 0:
+                break
+            continue
+        elif c in "\"'":
+            quote = c * 3 if text.startswith(c * 3, i) else c
+            j = i + len(quote)
+            while j < n and not text.startswith(quote, j):
+                j += 2 if c == '"' and text[j] == "\\" else 1
+            line += text.count("\n", i, j)
+            i = j + len(quote)
+            continue
+        elif c in "[{":
+            if depth == 0:
+                begin = text.rfind("\n", 0, i) + 1
+                start, key = line, text[begin:i].split("=")[0].strip()
+            depth += 1
+            if depth > most:
+                return f"line {start}" + (f", `{key[:100]}`" if key else "") + ": "
+        elif c in "]}":
+            depth = max(depth - 1, 0)
+        i += 1
+    return ""
+
+
+def _key_path(keys):
+    text = ""
+    for key in keys:
+        text += f"[{key}]" if isinstance(key, int) else (f".{key}" if text else str(key))
+    return text
+
+
+def check_nesting(data, label):
+    """Raise a :class:`ConfigError` naming the key where ``data`` (tables and lists) nests more
+    than ``FUZZADAPT_MAX_NESTING`` levels (README, "Limits"); iterative, so any depth is told."""
+    most = limit("FUZZADAPT_MAX_NESTING")
+    stack = [(data, 0, ())]
+    while stack:
+        node, depth, keys = stack.pop()
+        if depth > most:
+            raise ConfigError(f"{label}: `{_key_path(keys)}` is nested {depth} levels deep, more than the limit of "
+                              f"{most} (set FUZZADAPT_MAX_NESTING to raise it)")
+        items = node.items() if isinstance(node, dict) else enumerate(node)
+        for key, value in items:
+            if isinstance(value, (dict, list)):
+                stack.append((value, depth + 1, keys + (key,)))
 
 
 def merge_tables(base, override):
-    """``override`` merged into ``base`` as a ``base =`` file is (a new ``kind`` replaces a table)."""
+    """``override`` merged into ``base`` as a ``base =`` file is (a new ``kind`` replaces a table,
+    and so does a table where the base has a value that is not one)."""
     out = dict(base)
     for key, value in override.items():
-        same_kind = not (isinstance(value, dict) and "kind" in value and value["kind"] != out.get(key, {}).get("kind"))
-        if isinstance(value, dict) and isinstance(out.get(key), dict) and same_kind:
-            out[key] = merge_tables(out[key], value)
+        old = out.get(key)
+        old_kind = old.get("kind") if isinstance(old, dict) else None
+        same_kind = not (isinstance(value, dict) and "kind" in value and value["kind"] != old_kind)
+        if isinstance(value, dict) and isinstance(old, dict) and same_kind:
+            out[key] = merge_tables(old, value)
         else:
             out[key] = value
     return out
@@ -60,23 +184,34 @@ def merge_tables(base, override):
 
 def _identity(source):
     """A name for loop detection: the shipped name, or the resolved file path."""
-    if (_scenario_dir() / f"{source}.toml").is_file():
+    if _shipped(_scenario_dir(), source) is not None:
         return f"shipped:{source}"
-    return str(Path(source).resolve())
+    try:
+        return os.path.realpath(source)
+    except (OSError, ValueError):
+        return os.path.abspath(source)
 
 
-def _resolve(source, seen=()):
-    data, label = read_toml(source)
+def _resolve(source, seen=(), read=None):
+    data, label = read_toml(source) if read is None else read
     seen = seen + (_identity(source),)
     if "base" in data:
         base = data.pop("base")
         if not isinstance(base, str):
             raise ConfigError(f"{label}: `base` must be the name or path of a scenario")
-        if not (_scenario_dir() / f"{base}.toml").is_file() and Path(source).is_file():
+        if _shipped(_scenario_dir(), base) is None and _is_file(source):
             base = str(Path(source).parent / base)
         if _identity(base) in seen:
             raise ConfigError(f"{label}: the `base` chain loops back to `{base}`")
-        base_data, _ = _resolve(base, seen)
+        most = limit("FUZZADAPT_MAX_BASE_CHAIN")
+        if len(seen) >= most:
+            raise ConfigError(f"{label}: `base`: the chain of base files is longer than the limit of {most} files "
+                              "(set FUZZADAPT_MAX_BASE_CHAIN to raise it)")
+        try:
+            read = read_toml(base)
+        except ConfigError as exc:
+            raise ConfigError(f"{label}: `base`: {exc}") from None
+        base_data, _ = _resolve(base, seen, read)
         base_data.pop("paper", None)
         data = merge_tables(base_data, data)
     return data, label
@@ -86,6 +221,21 @@ def scenario_data(source):
     """``(dict, label)``: a scenario's raw tables with its ``base`` chain merged in, for variants
     made in code (edit the dict, then :func:`~.scenario.parse_scenario`)."""
     return _resolve(str(source))
+
+
+#: the longest scenario name: the stem of ``<name>.csv`` (a file name has at most 255 bytes)
+MAX_NAME = 200
+
+
+def check_name(scenario, label):
+    """The scenario's name is the stem of the files ``run`` writes: not hidden, not ``.``/``..``, at
+    most :data:`MAX_NAME` characters."""
+    name = scenario.name
+    if name.startswith(".") or len(name) > MAX_NAME:
+        shown = repr(name) if len(name) <= 40 else f"{name[:40]!r}... ({len(name)} characters)"
+        raise ConfigError(f"{label}: name: must be a plain file name (letters, digits, `_`, `-`, `.`, not "
+                          f"starting with `.`, at most {MAX_NAME} characters), got {shown}")
+    return scenario
 
 
 def load_scenario(source, overrides=()):
@@ -103,4 +253,11 @@ def load_scenario(source, overrides=()):
             data = apply_assignments(data, overrides, create=schema_allows(data))
         except ConfigError as exc:
             raise ConfigError(f"{label}: --set {exc}") from None
-    return parse_scenario(data, label)
+        except RecursionError:
+            most = limit("FUZZADAPT_MAX_NESTING")
+            raise ConfigError(f"{label}: --set: a value nested more deeply than the limit of {most} levels "
+                              "(set FUZZADAPT_MAX_NESTING to raise it)") from None
+        except ValueError as exc:  # what tomllib raises besides its decode error (4300-digit integers)
+            raise ConfigError(f"{label}: --set: not a valid TOML value ({exc})") from None
+        check_nesting(data, f"{label}: --set")
+    return check_name(parse_scenario(data, label), label)

@@ -7,6 +7,7 @@ key; :func:`~.build.build` prefixes the section.
 
 import dataclasses
 import importlib
+import os
 
 from ..errors import ConfigError
 
@@ -45,13 +46,39 @@ def equations(spec, ctx):
     return plant
 
 
+#: the environment variable that consents to ``[plant] kind = "python"`` importing code
+ALLOW_PYTHON = "FUZZADAPT_ALLOW_PYTHON"
+
+
+def python_allowed():
+    """Whether the user consented to scenarios importing Python code (``FUZZADAPT_ALLOW_PYTHON=1``)."""
+    return os.environ.get(ALLOW_PYTHON, "").strip().lower() in ("1", "true", "yes")
+
+
 def python_factory(spec, ctx):
+    """``module:function`` -> the plant it makes. A scenario file is data that people exchange,
+    and importing a module runs its code: this needs the user's consent (``FUZZADAPT_ALLOW_PYTHON=1``),
+    checked before anything is imported, and the object named must be marked by
+    :func:`fuzzadapt.plants.plant_factory` before it is called; what it returns must be a plant."""
+    from ..plants import is_plant_factory
+    from ..protocols import Plant
+
+    if not python_allowed():
+        raise ConfigError(f"plant.factory: `kind = \"python\"` imports and runs the Python code `{spec.factory}` "
+                          f"names; set {ALLOW_PYTHON}=1 to allow it")
     module_name, _, attr = spec.factory.partition(":")
     try:
         factory = getattr(importlib.import_module(module_name), attr)
-    except (ImportError, AttributeError, ValueError) as exc:
+    except (ImportError, AttributeError, ValueError, SyntaxError) as exc:
         raise ConfigError(f"plant.factory: cannot import `{spec.factory}` ({exc})") from None
-    return factory(direction=spec.direction)
+    if not is_plant_factory(factory):
+        raise ConfigError(f"plant.factory: `{spec.factory}` is not a plant factory (a callable marked by the "
+                          "decorator fuzzadapt.plants.plant_factory); it was not called")
+    plant = factory(direction=spec.direction)
+    if not isinstance(plant, Plant):
+        raise ConfigError(f"plant.factory: `{spec.factory}` returned a {type(plant).__name__}, not a plant "
+                          "(fuzzadapt.protocols.Plant: relative_degrees, F, G, H, derivative, ...)")
+    return plant
 
 
 # --- actuators -----------------------------------------------------------------------------------

@@ -22,6 +22,7 @@ import re
 import tomllib
 
 from ..errors import ConfigError
+from .validation import did_you_mean
 
 __all__ = ["parse_path", "format_path", "get_path", "set_path", "parse_value", "parse_assignment",
            "apply_assignments"]
@@ -131,7 +132,8 @@ def _step(node, part, parts, depth, path, create, last):
                 return node[part]
             return None
         keys = ", ".join(sorted(map(str, node))) or "none"
-        raise ConfigError(f"{path}: unknown key `{part}` {_where(here)} (keys there: {keys})")
+        raise ConfigError(f"{path}: unknown key `{part}` {_where(here)} (keys there: {keys})"
+                          + did_you_mean(part, node))
     return None if last else node[part]
 
 
@@ -162,7 +164,7 @@ def set_path(data, path, value, *, create=False):
 
     The new value must be of the existing value's kind (number, string, boolean, list, table;
     ints and floats interchangeable; a list's entries as the current entries). A key that does not
-    exist is an error naming the keys that do, unless ``create`` allows it: ``True`` (any missing
+    exist is an error naming the keys that do (and the closest of them), unless ``create`` allows it: ``True`` (any missing
     key, missing tables on the way created), or a callable ``create(parts) -> bool`` asked with the
     path's parts up to the missing key (e.g. the keys the schema accepts). An index past the end of
     a list is always an error.

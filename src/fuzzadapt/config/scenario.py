@@ -1,10 +1,11 @@
-"""The whole scenario file as one validated, frozen model, and the wording of its errors."""
+"""The whole scenario file as one validated, frozen model (errors worded by :mod:`.validation`)."""
 
-from pydantic import Field, ValidationError
+from pydantic import Field
 
 from ..errors import ConfigError
 from . import registry
 from .schema import ConditionsSpec, Model, Simulation, SinusoidReference
+from .validation import table_keys, validate
 
 __all__ = ["Scenario", "parse_scenario", "schema_allows"]
 
@@ -51,8 +52,7 @@ def schema_allows(data):
         for depth, part in enumerate(parts):
             if isinstance(part, int) or model is None:
                 return False
-            names = {name for name in model.model_fields} | {f.alias for f in model.model_fields.values() if f.alias}
-            if part not in names:
+            if part not in set(model.model_fields) | set(table_keys(model)):
                 return False
             if depth == len(parts) - 1:
                 return True
@@ -70,41 +70,12 @@ def schema_allows(data):
     return allows
 
 
+# location parts that are not keys: pydantic names the member of a union it tried
 _NOT_KEYS = {"float", "list[float]", "int", "list[int]", "str", "list[union[str,float]]"}
-
-
-def _format_errors(label, exc):
-    tags = registry.kind_names() | _NOT_KEYS
-    parts, seen = [], set()
-    for err in exc.errors():
-        loc = ""
-        for part in err["loc"]:
-            if isinstance(part, int):
-                loc += f"[{part}]"
-            elif part not in tags:
-                loc += f".{part}" if loc else str(part)
-        msg = err["msg"]
-        if err["type"] == "extra_forbidden":
-            msg = "unknown key"
-        elif err["type"] == "missing":
-            msg = "missing key"
-        elif err["type"] == "union_tag_invalid":
-            msg = f"unknown kind {err['input'].get('kind')!r}" if isinstance(err["input"], dict) else msg
-        msg = msg.removeprefix("Value error, ")
-        if err["type"] == "finite_number":
-            msg = f"must be a finite number, got {err['input']!r}"
-        elif "float" in err["loc"] or "list[float]" in err["loc"]:
-            msg = f"expected a number or a list of numbers, got {err['input']!r}"
-        text = f"{loc}: {msg}" if loc else msg
-        if text not in seen:
-            seen.add(text)
-            parts.append(text)
-    return f"{label}: " + "; ".join(parts)
 
 
 def parse_scenario(data, label="scenario"):
     """Validate a scenario given as a dict (``label`` names it in error messages)."""
-    try:
-        return Scenario.model_validate(data | {"source": label})
-    except ValidationError as exc:
-        raise ConfigError(_format_errors(label, exc)) from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{label}: a scenario is a table, got {type(data).__name__}")
+    return validate(Scenario, data | {"source": label}, label, registry.kind_names() | _NOT_KEYS)

@@ -2,12 +2,17 @@
 
 Each model forbids unknown keys and checks ranges, so an error names the key. Which model serves
 which ``kind`` is said in :mod:`.registry`; the whole file is :class:`~.scenario.Scenario`.
+
+The models are strict about types: a number is not taken for a flag (``paper = 1``), a string not
+for a number (``sets = "3"``), a flag not for a number or a direction (``direction = true``); a
+whole number is taken where a float is meant (``dt = 1``), as TOML writes it.
 """
 
 import math
-from typing import Literal, Union
+import re
+from typing import Annotated, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, Strict, model_validator
 
 __all__ = [
     "Model", "Vector", "Simulation",
@@ -21,10 +26,29 @@ __all__ = [
 Vector = Union[float, list[float]]
 
 
-class Model(BaseModel):
-    """Frozen, unknown keys forbidden."""
+def _exactly(*allowed):
+    """A before-validator: the value must be one of the ints ``allowed`` and an int (``Literal``
+    alone takes ``true`` for 1 and ``1.0`` for 1)."""
+    def check(value):
+        if type(value) is not int or value not in allowed:
+            raise ValueError(f"must be {' or '.join(map(str, allowed))} (a whole number), got {value!r}")
+        return value
+    return check
 
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+#: ``+1`` or ``-1`` exactly: a control direction.
+Direction = Annotated[Literal[1, -1], BeforeValidator(_exactly(1, -1))]
+
+#: ``[lo, hi]``: TOML writes an array, which a strict tuple would refuse.
+Interval = Annotated[tuple[float, float], Strict(False)]
+
+_FACTORY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*:[A-Za-z_][A-Za-z0-9_]*$")
+
+
+class Model(BaseModel):
+    """Frozen, unknown keys forbidden, strict types (a whole number still counts as a float)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=True)
 
 
 class Simulation(Model):
@@ -36,7 +60,7 @@ class Simulation(Model):
 # --- plants --------------------------------------------------------------------------------------
 
 class PlantSpec(Model):
-    direction: Literal[1, -1] = 1
+    direction: Direction = 1
     x0: list[float]
 
 
@@ -77,7 +101,8 @@ class PythonPlant(PlantSpec):
     """A plant object made by a Python function ``module:function(direction=...)``."""
 
     kind: Literal["python"]
-    factory: str = Field(description="module:function returning a plant object")
+    factory: str = Field(pattern=_FACTORY.pattern, max_length=500,
+                         description="module:function, a plant factory (see fuzzadapt.plants.plant_factory)")
 
 
 # --- actuators -----------------------------------------------------------------------------------
@@ -156,14 +181,14 @@ class ConditionsSpec(Model):
     seed: int = Field(0, ge=0, lt=2**32)
     disturbance: list[Union[str, float]] | None = None
     u_max: Vector | None = None
-    compute_delay: Literal[0, 1] = 0
+    compute_delay: Annotated[Literal[0, 1], BeforeValidator(_exactly(0, 1))] = 0
 
 
 # --- controllers ---------------------------------------------------------------------------------
 
 class Fuzzy(Model):
     inputs: list[str] = Field(min_length=1)
-    intervals: list[tuple[float, float]]
+    intervals: list[Interval]
     sets: int | list[int] = 3
 
     @model_validator(mode="after")
@@ -187,7 +212,7 @@ class ModificationsSpec(Model):
 class ControllerSpec(Model):
     """What the three controllers share."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True, allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True, allow_inf_nan=False, strict=True)
 
     lam: Vector = Field(alias="lambda")
     k1: Vector

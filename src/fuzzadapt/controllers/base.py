@@ -10,7 +10,7 @@ from ..nussbaum import nussbaum, overflow_bound
 from ..tracking import Structure, filtered_error
 from .laws import check_approximators
 
-__all__ = ["ControllerMixin", "NussbaumGain", "gain", "relative_degrees_field", "modifications_field",
+__all__ = ["ControllerMixin", "NussbaumGain", "gain", "vector_norm", "relative_degrees_field", "modifications_field",
            "nussbaum_field", "zeta0_field"]
 
 
@@ -46,7 +46,8 @@ def zeta0_field():
 
 class ControllerMixin(Structure):
     """Requires fields ``lam``, ``k1``, ``gamma1``, ``gamma0``, ``sigma``, ``approximators``,
-    ``relative_degrees``, ``robust``, ``modifications``.
+    ``relative_degrees``, ``robust``, ``modifications``; a controller class sets ``family``
+    (:class:`~fuzzadapt.protocols.Controller`).
 
     The parameter vectors theta_i (and W_i) are held in the state as
     :class:`~fuzzadapt.fuzzy.RuleVector`, in chunks of at most ``rule_chunk`` entries (``None``:
@@ -56,19 +57,31 @@ class ControllerMixin(Structure):
 
     #: chunk size of theta_i and W_i in the state (:data:`fuzzadapt.fuzzy.RULE_CHUNK`)
     rule_chunk = RULE_CHUNK
+    #: no Nussbaum gain unless :class:`NussbaumGain` is mixed in
+    has_nussbaum = False
 
     def _rule_systems(self):
-        """``{state key: the fuzzy systems of its vectors}``."""
-        systems = {"theta": self.approximators}
-        if hasattr(self, "rho_approximators"):
-            systems["W"] = self.rho_approximators
-        return systems
+        """``{state key: (key in [controller], the fuzzy systems of its vectors)}``: theta_i of
+        (40); a controller with more parameter vectors extends it (W_i of (66))."""
+        return {"theta": ("fuzzy", self.approximators)}
+
+    def fuzzy_systems(self):
+        """``{"fuzzy[i]": theta_(i+1)'s system, ...}`` (:meth:`~fuzzadapt.protocols.Controller.fuzzy_systems`)."""
+        return {f"{name}[{i}]": a for name, systems in self._rule_systems().values() for i, a in enumerate(systems)}
+
+    def known_direction(self):
+        """``None``: the law assumes no direction (:class:`~.known_direction.KnownDirectionController` does)."""
+        return None
+
+    def nonsmooth_terms(self):
+        """The robust term's Sign and the adaptation dead-zones, where they are on."""
+        return self.robust.nonsmooth_terms() + self.modifications.nonsmooth_terms()
 
     def held(self, state):
         """``state`` with its parameter vectors (theta, W) as RuleVectors in this controller's
         chunks; a no-op for a state from :meth:`initial_state` or :meth:`advance`."""
         state = dict(state)
-        for key, systems in self._rule_systems().items():
+        for key, (_, systems) in self._rule_systems().items():
             if key in state:
                 state[key] = tuple(a.parameters(th, self.rule_chunk) for a, th in zip(systems, state[key]))
         return state
@@ -81,11 +94,10 @@ class ControllerMixin(Structure):
         return {}
 
     def fuzzy_outside(self, x, xd, v):
-        """Whether some input of a fuzzy system (theta's and, for controller 2, W's) lies outside
-        its interval at state ``x``, desired state ``xd`` and control ``v``."""
+        """Whether some input of one of :meth:`fuzzy_systems` lies outside its interval at state
+        ``x``, desired state ``xd`` and control ``v``."""
         S = self.filtered_error(x, xd)
-        systems = tuple(self.approximators) + tuple(getattr(self, "rho_approximators", ()))
-        return jnp.any(jnp.stack([a.outside(x, S, v) for a in systems]))
+        return jnp.any(jnp.stack([a.outside(x, S, v) for a in self.fuzzy_systems().values()]))
 
     def filtered_error(self, x, xd):
         """S of eq. (10) from the state and the desired state."""
@@ -94,11 +106,9 @@ class ControllerMixin(Structure):
     def advance(self, state, dstate, dt):
         """Forward-Euler update of the controller state, then the optional projection."""
         new = jax.tree_util.tree_map(lambda a, d: a + dt * d, self.held(state), self.held(dstate))
-        if "theta" in new:
-            new["theta"] = tuple(self.modifications.project(th) for th in new["theta"])
-        if "W" in new:
-            new["W"] = tuple(self.modifications.project(w) for w in new["W"])
-        if "zeta" in new:
+        for key in self._rule_systems():
+            new[key] = tuple(self.modifications.project(th) for th in new[key])
+        if self.has_nussbaum:
             new["zeta"] = self.modifications.limit_zeta(new["zeta"])
         return new
 
@@ -111,32 +121,36 @@ class ControllerMixin(Structure):
         )
 
     def observe(self, x, xd, state):
-        """Signals to record at a sample: S, the adaptive gains and the parameter norms.
+        """Signals to record at a sample: S, k0 and the norms of theta_i (a controller with more
+        state extends it).
 
         Computed from the state once per recorded sample, not inside every step.
         """
-        info = {
+        return {
             "S": self.filtered_error(x, xd),
             "k0": state["k0"],
-            "theta_norm": jnp.stack([_norm(th) for th in state["theta"]]),
+            "theta_norm": jnp.stack([vector_norm(th) for th in state["theta"]]),
         }
-        if "zeta" in state:
-            info["zeta"] = state["zeta"]
-            info["N"] = nussbaum(self.nussbaum)(state["zeta"])
-        if "k2" in state:
-            info["k2"] = state["k2"]
-            info["W_norm"] = jnp.stack([_norm(w) for w in state["W"]])
-        return info
 
 
-def _norm(theta):
+def vector_norm(theta):
     """The Euclidean norm of a parameter vector (a RuleVector's without concatenating it)."""
     return theta.norm() if isinstance(theta, RuleVector) else jnp.linalg.norm(theta)
 
 
 class NussbaumGain:
-    """For the controllers with a Nussbaum gain N(zeta): a run has diverged once |zeta| passes
-    25 or the point where N would overflow in float64, whichever is smaller."""
+    """For the controllers with a Nussbaum gain N(zeta) ((38), (63)), mixed in before
+    :class:`ControllerMixin`: it records zeta and N(zeta), and a run has diverged once |zeta|
+    passes 25 or the point where N would overflow in float64, whichever is smaller."""
+
+    has_nussbaum = True
+
+    def observe(self, x, xd, state):
+        """:meth:`ControllerMixin.observe` with ``zeta`` and ``N`` = N(zeta)."""
+        info = super().observe(x, xd, state)
+        info["zeta"] = state["zeta"]
+        info["N"] = nussbaum(self.nussbaum)(state["zeta"])
+        return info
 
     def health_bounds(self):
         return {"zeta": min(25.0, overflow_bound(self.nussbaum))}

@@ -16,7 +16,8 @@ import jax.numpy as jnp
 from .._pytree import pytree_dataclass
 from ..errors import ConfigError
 from ..nussbaum import nussbaum
-from .base import ControllerMixin, NussbaumGain, gain, modifications_field, nussbaum_field, relative_degrees_field, zeta0_field
+from .base import (ControllerMixin, NussbaumGain, gain, modifications_field, nussbaum_field, relative_degrees_field,
+                   vector_norm, zeta0_field)
 from .laws import check_approximators, sequential_control
 from .modifications import Modifications
 from .robust import RobustTerm
@@ -36,6 +37,7 @@ class DelayController(NussbaumGain, ControllerMixin):
     # buffer already keeps XLA from running the loop body sequentially (fuzzy.RULE_CHUNK), so
     # chunks would only add kernels (measured on delay-deadzone: +13% per sample)
     rule_chunk = None
+    family = 2
 
     lam: jnp.ndarray = gain()
     k1: jnp.ndarray = gain()
@@ -54,11 +56,21 @@ class DelayController(NussbaumGain, ControllerMixin):
     modifications: Modifications = modifications_field()
 
     def __check_init__(self):
-        ControllerMixin.__check_init__(self)
         check_approximators(self.rho_approximators, self.n_states, self.p, label="rho_fuzzy")
         for a in self.rho_approximators:
             if any(kind == "v" for kind, _ in a.inputs):
                 raise ConfigError("`rho_fuzzy` systems W_i^T phi_i take the state (and S) only, not v")
+
+    def _rule_systems(self):
+        """theta_i of (65) and W_i of (66)."""
+        return super()._rule_systems() | {"W": ("rho_fuzzy", self.rho_approximators)}
+
+    def observe(self, x, xd, state):
+        """:meth:`NussbaumGain.observe` (S, k0, the norms of theta_i, zeta, N) with k2 and the norms of W_i."""
+        info = super().observe(x, xd, state)
+        info["k2"] = state["k2"]
+        info["W_norm"] = jnp.stack([vector_norm(w) for w in state["W"]])
+        return info
 
     def initial_state(self):
         """theta, W, k0, k2 zero and zeta = zeta0 (the project's choices for Example 2:

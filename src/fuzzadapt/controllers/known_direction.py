@@ -25,6 +25,8 @@ __all__ = ["KnownDirectionController"]
 class KnownDirectionController(ControllerMixin):
     """Remark 4's controller; ``direction`` is the diagonal of D (entries +1 or -1)."""
 
+    family = 1  # controller 1's assumptions (Section 3.1), D known instead of searched
+
     lam: jnp.ndarray = gain()
     k1: jnp.ndarray = gain()
     gamma1: jnp.ndarray = gain()
@@ -37,9 +39,12 @@ class KnownDirectionController(ControllerMixin):
     modifications: Modifications = modifications_field()
 
     def __check_init__(self):
-        ControllerMixin.__check_init__(self)
         d = np.asarray(self.direction)
         require(np.isin(d, (-1.0, 1.0)), f"`direction` entries must be +1 or -1, got {d.tolist()}")
+
+    def known_direction(self):
+        """``direction``, the D of (49)."""
+        return self.direction
 
     def initial_state(self):
         return {"theta": tuple(a.zeros(self.rule_chunk) for a in self.approximators), "k0": jnp.zeros(self.p)}

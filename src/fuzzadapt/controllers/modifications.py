@@ -69,6 +69,18 @@ class Modifications:
                    zeta_deadzone=jnp.asarray(float(zeta_deadzone)),
                    theta_bound=float(theta_bound), zeta_limit=float(zeta_limit), **arrays)
 
+    def nonsmooth_terms(self):
+        """The dead-zones that are on (``deadzone``, ``zeta_deadzone`` > 0), as texts for
+        :meth:`~fuzzadapt.protocols.Controller.nonsmooth_terms`: the laws switch on and off where
+        ``|S_i|`` crosses them, so a cost's local derivative says nothing of its trend there."""
+        terms = []
+        for name in ("deadzone", "zeta_deadzone"):
+            value = np.asarray(getattr(self, name))
+            if np.any(value > 0):
+                terms.append(f"modifications.{name} = {value.tolist()} (adaptation switched on and off at a "
+                             f"threshold: set it to 0)")
+        return tuple(terms)
+
     def zeta_rate(self, active, b, S, zeta):
         """The Nussbaum argument's rate: ``gamma_zeta * sum_i a_i b_i S_i - leak_zeta * zeta`` where
         ``a_i`` is ``active_i`` and also requires ``|S_i| > zeta_deadzone``."""

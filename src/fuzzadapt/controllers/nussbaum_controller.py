@@ -41,6 +41,8 @@ class NussbaumController(NussbaumGain, ControllerMixin):
     modifications : Modifications, optional
     """
 
+    family = 1
+
     lam: jnp.ndarray = gain()
     k1: jnp.ndarray = gain()
     gamma1: jnp.ndarray = gain()

@@ -12,6 +12,9 @@ __all__ = ["OpenLoop"]
 class OpenLoop:
     """``v(t) = value`` (constant); no controller state."""
 
+    family = None  # none of the paper's laws: no assumption beyond the plant's
+    has_nussbaum = False
+
     value: jnp.ndarray = field(converter=vector(lambda owner: len(owner.relative_degrees)))
     relative_degrees: tuple = static(converter=int_tuple(1))
 
@@ -30,3 +33,15 @@ class OpenLoop:
 
     def observe(self, x, xd, state):
         return {"S": jnp.zeros(len(self.relative_degrees))}
+
+    def known_direction(self):
+        return None
+
+    def fuzzy_systems(self):
+        return {}
+
+    def fuzzy_outside(self, x, xd, v):
+        return jnp.asarray(False)
+
+    def nonsmooth_terms(self):
+        return ()

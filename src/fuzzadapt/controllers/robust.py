@@ -33,6 +33,13 @@ class RobustTerm:
         """Whether the term is differentiable in S (tanh, arctan), as gradient methods need."""
         return self.kind != "sign"
 
+    def nonsmooth_terms(self):
+        """``()`` for a smooth form; for Sign, its text for
+        :meth:`~fuzzadapt.protocols.Controller.nonsmooth_terms`."""
+        if self.smooth:
+            return ()
+        return (f'robust = "{self.kind}" (Sign: set controller.robust = "tanh" or "arctan")',)
+
     def __call__(self, S):
         if self.kind == "sign":
             return jnp.sign(S)

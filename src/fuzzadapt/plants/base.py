@@ -12,7 +12,36 @@ from .._pytree import pytree_dataclass, static
 from .._validate import int_tuple, number
 from ..tracking import Structure, offsets
 
-__all__ = ["chain_derivative", "matvec", "FunctionPlant"]
+__all__ = ["chain_derivative", "matvec", "FunctionPlant", "plant_factory", "is_plant_factory"]
+
+_FACTORY_MARK = "__fuzzadapt_plant_factory__"
+
+
+def plant_factory(fn):
+    """Mark ``fn`` as a plant factory that a scenario may name: ``[plant] kind = "python"``,
+    ``factory = "module:fn"``. ``fn(direction=1 or -1)`` returns a plant (:class:`~fuzzadapt.protocols.Plant`).
+
+    A scenario names code to import and run only with the user's consent (the environment variable
+    ``FUZZADAPT_ALLOW_PYTHON=1``), and only a callable marked by this decorator is called::
+
+        from fuzzadapt.plants import FunctionPlant, plant_factory
+
+        @plant_factory
+        def my_plant(direction=1):
+            return FunctionPlant(F, G, (2, 2), direction_sign=float(direction))
+    """
+    if not callable(fn):
+        raise TypeError(f"plant_factory decorates a function or a class, got {fn!r}")
+    setattr(fn, _FACTORY_MARK, True)
+    return fn
+
+
+def is_plant_factory(obj):
+    """Whether ``obj`` itself (not a class it inherits from) was marked by :func:`plant_factory`."""
+    try:
+        return callable(obj) and vars(obj).get(_FACTORY_MARK) is True
+    except TypeError:  # no __dict__
+        return False
 
 
 def matvec(A, x):

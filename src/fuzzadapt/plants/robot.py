@@ -35,9 +35,14 @@ class TwoLinkRobot(PlantMixin):
 
     def __check_init__(self):
         a1, a2, a3, a4 = (float(getattr(self, n)) for n in ("a1", "a2", "a3", "a4"))
-        # M is positive definite for every q2 iff a2 > 0 and a1 a2 - a2^2 > a3^2 + a4^2 ... (det > 0)
+        # M is positive definite for every q2 iff a2 > 0 and a1 a2 - a2^2 > a3^2 + a4^2 ... (det > 0);
+        # products, not ``**``, which raises OverflowError on a float of 1e200
         require(a2 > 0, f"`a2` must be > 0 (M22 of eq. 77), got {a2}")
-        require(a1 * a2 - a2**2 - (a3**2 + a4**2) > 0,
+        margin = a1 * a2 - a2 * a2 - (a3 * a3 + a4 * a4)
+        require(math.isfinite(margin),
+                "the inertia matrix of eq. (77) is out of floating-point range: a1*a2 - a2^2 - a3^2 - a4^2 "
+                f"is not finite for a1={a1}, a2={a2}, a3={a3}, a4={a4}")
+        require(margin > 0,
                 "the inertia matrix of eq. (77) must be positive definite for every q2: "
                 f"need a1*a2 - a2^2 > a3^2 + a4^2, got a1={a1}, a2={a2}, a3={a3}, a4={a4}")
         require(self.direction_sign in (1.0, -1.0), f"`direction_sign` must be +1 or -1, got {self.direction_sign}")
@@ -46,16 +51,17 @@ class TwoLinkRobot(PlantMixin):
     def from_physical(cls, m1, me, l1, lc1, lce, I1, Ie, delta_e_deg, direction_sign=1.0):
         """``a1 = I1 + m1 lc1^2 + Ie + me lce^2 + me l1^2``, ``a2 = Ie + me lce^2``,
         ``a3 = me l1 lce cos(delta_e)``, ``a4 = me l1 lce sin(delta_e)`` (Section 4.1)."""
-        for name, value in dict(m1=m1, me=me, l1=l1, lc1=lc1, lce=lce, I1=I1, Ie=Ie).items():
-            require(value > 0, f"`{name}` must be > 0, got {value}")
+        for name, value in dict(m1=m1, me=me, l1=l1, lc1=lc1, lce=lce, I1=I1, Ie=Ie, delta_e_deg=delta_e_deg).items():
+            require(math.isfinite(value), f"`{name}` must be a finite number, got {value}")
+            require(name == "delta_e_deg" or value > 0, f"`{name}` must be > 0, got {value}")
         d = math.radians(delta_e_deg)
-        return cls(
-            a1=I1 + m1 * lc1**2 + Ie + me * lce**2 + me * l1**2,
-            a2=Ie + me * lce**2,
-            a3=me * l1 * lce * math.cos(d),
-            a4=me * l1 * lce * math.sin(d),
-            direction_sign=float(direction_sign),
-        )
+        # products, not ``**`` (OverflowError on large floats)
+        a = dict(a1=I1 + m1 * lc1 * lc1 + Ie + me * lce * lce + me * l1 * l1, a2=Ie + me * lce * lce,
+                 a3=me * l1 * lce * math.cos(d), a4=me * l1 * lce * math.sin(d))
+        for name, value in a.items():
+            require(math.isfinite(value), f"`{name}` of Section 4.1 is out of floating-point range ({value}) for "
+                    f"m1={m1}, me={me}, l1={l1}, lc1={lc1}, lce={lce}, I1={I1}, Ie={Ie}")
+        return cls(**a, direction_sign=float(direction_sign))
 
     def _entries(self, x):
         """``M11, M12, M22`` and ``h`` of eq. (77) at ``q2 = x[2]``."""

@@ -16,7 +16,7 @@ import jax
 import jax.numpy as jnp
 
 from .._pytree import field, pytree_dataclass, static
-from .._validate import scalar, vector
+from .._validate import vector
 from ..errors import ConfigError
 
 __all__ = ["Conditions"]

@@ -3,11 +3,10 @@
 The driver checks the run settings, builds the initial carry, compiles the chunk once, then calls
 it chunk after chunk; between chunks Python updates the progress bar and keeps the record, so
 memory is bounded. Divergence (non-finite values, or the state, the control or a signal the
-controller bounds beyond :class:`~.chunk.Bounds`) stops the run with ``success = False`` and a
+controller bounds beyond :class:`~.divergence.Bounds`) stops the run with ``success = False`` and a
 message naming the time and the quantity: an outcome, not an exception.
 """
 
-import dataclasses
 import math
 import time
 
@@ -18,49 +17,66 @@ from tqdm.auto import tqdm
 
 from ..errors import ConfigError
 from . import history
-from .chunk import Bounds, run_chunk_jit
+from .chunk import run_chunk_jit
+from . import divergence, summary
 from .record import layout, unflatten_rows
 from .result import SimulationResult
 
-__all__ = ["CHUNK", "initial_carry", "resolve_bounds", "run_settings", "simulate", "steps_of"]
+__all__ = ["CHUNK", "check_run", "default_record_dt", "history_rows", "initial_carry", "run_settings", "simulate",
+           "steps_of"]
 
 CHUNK = 1000  # recorded samples per compiled call
 
 
 def steps_of(name, span, dt):
-    """``span / dt`` as a whole number of steps; a :class:`ConfigError` naming ``name`` otherwise."""
+    """``span / dt`` as a whole number of steps; a :class:`ConfigError` naming ``name`` otherwise,
+    also when it is more than ``FUZZADAPT_MAX_STEPS`` steps (README, "Limits")."""
+    from ..errors import limit
+
     n = span / dt
+    most = limit("FUZZADAPT_MAX_STEPS")
+    if not n <= most:  # also inf and nan: a span of 1e308 s, a dt of 1e-320 s
+        raise ConfigError(f"`{name}` ({span:g} s) is {n:.3g} steps of dt = {dt:g} s, more than the limit of "
+                          f"{most:g} steps (set FUZZADAPT_MAX_STEPS to raise it)")
     if abs(n - round(n)) > 1e-6 * max(1.0, n):
         raise ConfigError(f"`{name}` ({span:g} s) must be a whole number of steps of dt = {dt:g} s")
     return int(round(n))
 
 
+def default_record_dt(dt, record_dt=None):
+    """The record interval of a run at sample period ``dt``: a scenario's ``record_dt`` where it is
+    at least ``dt`` (a smaller one, left by ``--dt``, is dropped), else the default, 1e-3 s or
+    ``dt`` if larger."""
+    return record_dt if record_dt is not None and record_dt >= dt else max(1.0e-3, dt)
+
+
 def run_settings(t_final, dt, t0=0.0, record_dt=None):
     """``(stride, n_steps, n_records)`` of a run, the settings checked (errors name the argument).
 
-    ``record_dt`` defaults to 1e-3 s or ``dt`` if larger; it and ``t_final - t0`` must be whole
+    ``record_dt`` defaults to :func:`default_record_dt`; it and ``t_final - t0`` must be whole
     numbers of steps, and ``t_final - t0`` a whole number of record intervals.
     """
     if not (dt > 0 and math.isfinite(dt)):
         raise ConfigError(f"`dt` must be a positive number, got {dt}")
     if not (t_final > t0 and math.isfinite(t_final)):
         raise ConfigError(f"`t_final` must be a finite number greater than t0 = {t0}, got {t_final}")
-    record_dt = max(1.0e-3, dt) if record_dt is None else record_dt
+    record_dt = default_record_dt(dt) if record_dt is None else record_dt
     stride = steps_of("record_dt", record_dt, dt)
     if stride < 1:
         raise ConfigError(f"`record_dt` must be at least dt = {dt:g}, got {record_dt:g}")
     n_steps = steps_of("t_final", t_final - t0, dt)
+    if n_steps < 1:  # e.g. t_final = 1e-320 s, or dt = 1e308 s: a run of no step at all
+        raise ConfigError(f"`t_final` ({t_final - t0:g} s) must be at least one step of dt = {dt:g} s")
     if n_steps % stride:
         raise ConfigError(f"`t_final` must be a whole number of record intervals ({record_dt:g} s)")
+    from ..errors import limit
+
+    most = limit("FUZZADAPT_MAX_RECORDS")
+    if n_steps // stride + 1 > most:
+        raise ConfigError(f"`t_final` ({t_final - t0:g} s) is {n_steps // stride + 1:.3g} records of record_dt = "
+                          f"{record_dt:g} s, more than the limit of {most:g} records (set FUZZADAPT_MAX_RECORDS "
+                          "to raise it)")
     return stride, n_steps, n_steps // stride + 1
-
-
-def resolve_bounds(system, bounds=None):
-    """``bounds`` (default :class:`Bounds`) with the controller's own ``health_bounds()`` filled in."""
-    bounds = Bounds() if bounds is None else bounds
-    if bounds.signals is None:
-        bounds = dataclasses.replace(bounds, signals=tuple(system.controller.health_bounds().items()))
-    return bounds
 
 
 def initial_carry(system, x0, t0, dt, t_final):
@@ -79,15 +95,37 @@ def initial_carry(system, x0, t0, dt, t_final):
     if cond is not None and cond.compute_delay:
         carry["v_held"] = jnp.zeros(system.plant.p)
     if system.delay is not None:
-        from ..delays import check_delays
-
-        tau_max = check_delays(system.delay, t0, t_final, dt)
-        carry["history"] = history.empty(history.history_size(tau_max, dt), n)
-    # strong types throughout, so the carry a chunk returns has the avals it was given (one compile)
-    return jax.tree_util.tree_map(lambda a: jnp.array(a, dtype=jnp.asarray(a).dtype), carry)
+        carry["history"] = history.empty(history_rows(system, t0, dt, t_final), n)
+    return strong(carry)
 
 
-def simulate(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, bounds=None, progress=None):
+def history_rows(system, t0, dt, t_final):
+    """The rows of a delayed plant's history buffer, its delays checked (Assumption 8) and its
+    length against the limit, before anything is allocated."""
+    from ..delays import check_delays
+
+    tau_max = check_delays(system.delay, t0, t_final, dt)
+    return history.history_size(tau_max, dt, system.plant.n_states)
+
+
+def check_run(system, t_final, dt, t0=0.0, record_dt=None):
+    """What :func:`simulate` and :func:`~.summary.summarize` would refuse, checked without running
+    or allocating: the settings (:func:`run_settings`, returned) and, for a delayed plant, the
+    delays and the history length. A campaign checks every run with it before it writes."""
+    settings = run_settings(t_final, dt, t0, record_dt)
+    if system.delay is not None:
+        history_rows(system, t0, dt, t_final)
+    return settings
+
+
+def strong(tree):
+    """``tree`` with strong types throughout, so that what a chunk returns has the avals it was
+    given (one compilation)."""
+    return jax.tree_util.tree_map(lambda a: jnp.array(a, dtype=jnp.asarray(a).dtype), tree)
+
+
+def simulate(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, bounds=None, progress=None, window=None,
+             control_from=1.0):
     """Run the sampled-data closed loop from ``t0`` to ``t_final``.
 
     Parameters
@@ -104,38 +142,47 @@ def simulate(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, bounds=N
         default to the controller's own ``health_bounds()``.
     progress : bool, optional
         Show a progress bar; ``None`` shows one for runs of a million steps or more on a terminal.
+    window : (float, float), optional
+        The judging window of the windowed metrics (default the last 20 s, or the second half of
+        a shorter run); ``control_from``: where ``max_v`` starts (:mod:`.summary`).
 
     Returns
     -------
     SimulationResult
         ``success`` is False if the run diverged; ``message`` then names the time and quantity.
+        ``metrics`` holds the run's metrics, accumulated at every sample (not from the record),
+        as :func:`~.summary.summarize` computes them; the record's rows carry the min, max and
+        mean of v, u and e over every sample of each interval.
     """
     stride, n_steps, n_rec = run_settings(t_final, dt, t0, record_dt)
-    bounds = resolve_bounds(system, bounds)
+    bounds = divergence.resolve_bounds(system.controller, bounds)
+
+    win = summary.judging_window(t_final, window, control_from)
 
     carry = initial_carry(system, x0, t0, dt, t_final)
-    args = (system, bounds, jnp.asarray(float(t0)), jnp.asarray(float(dt)))
+    acc = strong(summary.summary_init(system))
+    args = (system, bounds, tuple(jnp.asarray(w) for w in win), jnp.asarray(float(t0)), jnp.asarray(float(dt)))
     last = jnp.asarray(n_rec - 1)
 
-    def chunk(carry, todo, done):
-        return run_chunk_jit(*args, stride, carry, jnp.asarray(todo), last, jnp.asarray(done), capacity=CHUNK)
+    def chunk(carry, acc, todo, done):
+        return run_chunk_jit(*args, stride, carry, acc, jnp.asarray(todo), last, jnp.asarray(done), capacity=CHUNK)
 
     # Compile ahead of the timed run by calling the chunk for zero samples: the while_loop's
     # condition fails at once, so the call costs the compilation only, and the calls below hit
     # jit's cache (same static arguments, same avals).
     start = time.perf_counter()
-    jax.block_until_ready(chunk(carry, 0, 0))
+    jax.block_until_ready(chunk(carry, acc, 0, 0))
     compile_s = time.perf_counter() - start
 
     show = progress if progress is not None else (n_steps >= 1_000_000)
     bar = tqdm(total=n_rec, unit="rec", disable=None if show else True, leave=False, desc="simulate")
-    names = layout(system, args[2], args[3], carry)
+    names = layout(system, args[3], args[4], carry)
     pieces, done, ok_rec, ok_carry = [], 0, True, True
     start = time.perf_counter()
     try:
         while done < n_rec and ok_rec and ok_carry:
             todo = min(CHUNK, n_rec - done)
-            i, carry, buf, ok_rec, ok_carry = chunk(carry, todo, done)
+            i, carry, acc, buf, ok_rec, ok_carry = chunk(carry, acc, todo, done)
             i, ok_rec, ok_carry = int(i), bool(ok_rec), bool(ok_carry)
             buf = np.asarray(buf)
             keep = i if ok_rec else i - 1
@@ -150,10 +197,11 @@ def simulate(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, bounds=N
 
     record = unflatten_rows(np.concatenate(pieces), names)
     message = "completed"
-    if not ok_rec:
-        message = divergence_message(failed, bounds, float(failed["t"]))
+    if not ok_rec:  # the judge's verdict on the failing record, in its words
+        message = divergence.message(divergence.judge_record(failed, bounds), bounds, float(failed["t"]))
     elif not ok_carry:
-        message = divergence_message({"x": np.asarray(carry["x"])}, bounds, float(t0 + int(carry["k"]) * dt))
+        verdict = divergence.judge_state(np.asarray(carry["x"]), carry["controller"], bounds)
+        message = divergence.message(verdict, bounds, float(t0 + int(carry["k"]) * dt))
     return SimulationResult.from_record(
         record,
         relative_degrees=system.plant.relative_degrees,
@@ -161,21 +209,6 @@ def simulate(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, bounds=N
         message=message,
         dt=dt,
         timing={"compile_s": compile_s, "run_s": run_s, "steps": max(done - 1, 0) * stride},
+        metrics=summary.run_metrics(acc, carry, win, outside=False),
     )
 
-
-def divergence_message(values, bounds, t):
-    """Name the first quantity that is non-finite or beyond its bound."""
-    checks = [("x", "state x", bounds.state), ("v", "control v", bounds.control)]
-    checks += [(name, name, bound) for name, bound in bounds.signals]
-    for key, label, bound in checks:
-        if key not in values:
-            continue
-        a = np.atleast_1d(np.asarray(values[key], dtype=float))
-        bad = np.flatnonzero(~np.isfinite(a) | (np.abs(a) > bound))
-        if bad.size:
-            j = int(bad[0])
-            name = label if a.size == 1 else f"{label}[{j + 1}]"
-            what = "is not finite" if not np.isfinite(a[j]) else f"= {a[j]:.4g} exceeds the bound {bound:g}"
-            return f"diverged at t = {t:.4f} s: {name} {what}"
-    return f"diverged at t = {t:.4f} s: the controller state is not finite"

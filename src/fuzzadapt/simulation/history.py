@@ -21,12 +21,26 @@ import math
 import jax
 import jax.numpy as jnp
 
+from ..errors import ConfigError, limit
+
 __all__ = ["history_size", "empty", "store", "read"]
 
 
-def history_size(tau_max, dt):
-    """Number of rows needed for delays up to ``tau_max``."""
-    return int(math.ceil(tau_max / dt)) + 3
+def history_size(tau_max, dt, n=None):
+    """Number of rows needed for delays up to ``tau_max``.
+
+    Refused with a :class:`ConfigError` (naming the delay, the rows and, given the state size
+    ``n``, the memory it would need) when more than ``FUZZADAPT_MAX_HISTORY`` rows (README,
+    "Limits"), before anything is allocated.
+    """
+    rows = tau_max / dt
+    most = limit("FUZZADAPT_MAX_HISTORY")
+    if not rows + 3 <= most:  # also inf and nan: a delay of 1e308 s
+        need = f" ({(rows + 4) * 3 * n * 8 / 1e9:.3g} GB)" if n is not None and math.isfinite(rows) else ""
+        raise ConfigError(f"delay: the longest delay ({tau_max:g} s) needs a history of {rows + 3:.3g} rows of "
+                          f"dt = {dt:g} s{need}, more than the limit of {most:g} rows "
+                          "(set FUZZADAPT_MAX_HISTORY to raise it)")
+    return int(math.ceil(rows)) + 3
 
 
 def empty(size, n):

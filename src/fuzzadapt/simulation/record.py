@@ -1,7 +1,8 @@
 """The record of a run: what is observed at each recorded sample, and its flat row layout.
 
 A recorded sample is one flat float row (``t``, ``x``, ``xd``, the controller's observed signals,
-``tau`` for delayed plants, then ``v`` and ``u``); :func:`layout` names the pieces and their shapes
+``tau`` for delayed plants, then ``v`` and ``u`` of the interval's first step, then the min, max
+and mean of v, u and e over every sample of the interval: ``v_min``, ``v_max``, ``v_mean``, ...); :func:`layout` names the pieces and their shapes
 so the rows can be split back (:func:`unflatten_rows`).
 """
 
@@ -12,7 +13,10 @@ import numpy as np
 from ..tracking import offsets
 from .step import desired, measured, sample_time
 
-__all__ = ["observe", "layout", "flatten", "unflatten_rows", "row_width"]
+__all__ = ["observe", "layout", "flatten", "unflatten_rows", "row_width", "BANDS", "BAND_STATS"]
+
+BANDS = ("v", "u", "e")  # signals recorded with their min, max and mean over each interval
+BAND_STATS = ("min", "max", "mean")
 
 
 def observe(system, t0, dt, carry):
@@ -37,7 +41,8 @@ def layout(system, t0, dt, carry):
     shapes = jax.eval_shape(lambda c: observe(system, t0, dt, c), carry)
     p = system.plant.p
     names = [(name, tuple(a.shape)) for name, a in shapes.items()]
-    return tuple(names + [("v", (p,)), ("u", (p,))])
+    bands = [(f"{name}_{stat}", (p,)) for name in BANDS for stat in BAND_STATS]
+    return tuple(names + [("v", (p,)), ("u", (p,))] + bands)
 
 
 def row_width(layout):

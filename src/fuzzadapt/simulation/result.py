@@ -8,6 +8,7 @@ import numpy as np
 from ..errors import DivergenceError
 from ..io import atomic_write
 from ..tracking import offsets
+from .record import BAND_STATS, BANDS
 
 __all__ = ["SimulationResult"]
 
@@ -22,14 +23,22 @@ class SimulationResult:
     x, xd : (K, n)
         Plant state and desired state ``[y_di, ..., y_di^(r_i - 1)]`` stacked per subsystem.
     v, u : (K, p)
-        Controller output (actuator input) and actuator output.
+        Controller output (actuator input) and actuator output at the recorded sample (held over
+        its first step).
     S : (K, p)
         Filtered errors (eq. 10).
     signals : dict
-        Further recorded signals: ``zeta``, ``N``, ``k0``, ``theta_norm`` and, where they exist,
-        ``k2``, ``W_norm``, ``tau``.
+        Further recorded signals: ``zeta``, ``N``, ``k0``, ``theta_norm``; ``v_min``, ``v_max``,
+        ``v_mean`` and the same for ``u`` and ``e`` (K, p): the min, max and mean over every
+        sample of the interval that starts at each recorded time, so the record cannot alias a
+        control that switches from sample to sample; and, where they exist, ``k2``, ``W_norm``,
+        ``tau``.
     success, message
         ``success`` is False when the run diverged; ``message`` names the time and quantity.
+    metrics : dict
+        The run's metrics at every sample (:func:`fuzzadapt.simulation.summary.run_metrics`):
+        ``max_e``, ``rms_e``, ``max_v``, ``tv``, ``energy``, ... per output; these, not the record,
+        are what a run reports.
     """
 
     t: np.ndarray
@@ -44,13 +53,14 @@ class SimulationResult:
     message: str
     dt: float
     timing: dict
+    metrics: dict = dataclasses.field(default_factory=dict)
 
     @classmethod
-    def from_record(cls, record, relative_degrees, success, message, dt, timing):
+    def from_record(cls, record, relative_degrees, success, message, dt, timing, metrics=None):
         record = {k: np.asarray(v) for k, v in record.items()}
         core = {k: record.pop(k) for k in ("t", "x", "xd", "v", "u", "S")}
         return cls(**core, signals=record, relative_degrees=tuple(relative_degrees), success=bool(success),
-                   message=message, dt=float(dt), timing=dict(timing))
+                   message=message, dt=float(dt), timing=dict(timing), metrics=dict(metrics or {}))
 
     @property
     def p(self):
@@ -111,6 +121,12 @@ class SimulationResult:
         for name, arr in (("S", self.S), ("v", self.v), ("u", self.u)):
             for i in range(p):
                 cols[f"{name}{i + 1}"] = arr[:, i]
+        for name in BANDS:  # min, max, mean over every sample of the interval that starts at t
+            for stat in BAND_STATS:
+                key = f"{name}_{stat}"
+                if key in self.signals:
+                    for i in range(p):
+                        cols[f"{name}{i + 1}_{stat}"] = self.signals[key][:, i]
         if "zeta" in self.signals:
             cols["zeta"] = self.signals["zeta"]
             cols["N"] = self.signals["N"]

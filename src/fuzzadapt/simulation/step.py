@@ -9,7 +9,7 @@ forward-Euler step.
 
 import jax.numpy as jnp
 
-from ..reference import derivatives, desired_state
+from ..reference import desired_at
 from ..tracking import offsets
 from . import history
 
@@ -60,8 +60,7 @@ def delayed_rk4(system, hist, k, t0, dt, t, x, u, d=None):
 
 def desired(system, t):
     """The desired state ``x_d(t)`` (the reference and its derivatives, stacked per output)."""
-    rdeg = system.plant.relative_degrees
-    return desired_state(derivatives(system.reference, t, max(rdeg)), rdeg)[0]
+    return desired_at(system.reference, system.plant.relative_degrees, t)
 
 
 def sample_time(k, dt):

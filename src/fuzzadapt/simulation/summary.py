@@ -18,7 +18,8 @@ Divergence is judged as :func:`~.driver.simulate` judges it, once per record int
 steps): the record at its start (state, the first step's control, the controller's health signals
 such as zeta) and the state after it. A run that fails stops there, its state and metrics frozen at
 the start of that interval; ``t_diverged`` is the time of the failing record (or, when only the
-state after the interval fails, the end of the interval), and ``cause`` names what failed.
+state after the interval fails, the end of the interval), and ``verdict`` (a
+:class:`~.divergence.Verdict`) names what failed, in the words of :func:`~.divergence.message`.
 """
 
 import jax
@@ -26,70 +27,35 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..tracking import offsets
+from . import divergence
 from .record import observe
 from .step import desired, measured, sample_time, step
 
-__all__ = ["summary_init", "summary_chunk", "summary_chunk_jit", "summary_values", "summarize", "summarize_batch",
-           "judging_window", "metric_arrays", "METRICS", "STATUS"]
+__all__ = ["summary_init", "step_metrics", "summary_chunk", "summary_chunk_jit", "summary_values", "run_metrics",
+           "summarize", "summarize_batch", "judging_window", "metric_arrays", "METRICS", "STATUS"]
 
 # per-output metrics (arrays of p), in the order of the table's columns
 METRICS = ("iae", "ise", "itae", "max_e", "rms_e", "max_v", "tv", "energy")
 # the accumulators that say how a run stands (not advanced with the metrics)
-STATUS = ("alive", "intervals", "t_diverged", "cause", "cause_index", "cause_value")
-
-_STATE, _CONTROL, _CONTROLLER = 1, 2, 10  # cause codes; 3 + i: the i-th health signal
-
+STATUS = ("alive", "intervals", "t_diverged", "verdict")
 
 def summary_init(system):
-    """The accumulators at the start of a run: zeros, ``alive``."""
+    """The accumulators at the start of a run: zeros, ``alive``, a passed verdict."""
     z = jnp.zeros(system.plant.p)
     zero = jnp.asarray(0.0)
     return {
         "iae": z, "ise": z, "itae": z, "max_e": z, "sum_e2_window": z, "n_window": zero,
         "max_v": z, "tv": z, "energy": z, "v_prev": z, "outside": zero, "n": zero,
         "alive": jnp.asarray(True), "intervals": jnp.asarray(0), "t_diverged": jnp.asarray(jnp.nan),
-        "cause": jnp.asarray(0), "cause_index": jnp.asarray(0), "cause_value": jnp.asarray(jnp.nan),
+        "verdict": divergence.passed(),
     }
 
 
-def _first_bad(a, bound):
-    a = jnp.atleast_1d(a)
-    bad = ~jnp.isfinite(a) | (jnp.abs(a) > bound)
-    j = jnp.argmax(bad)
-    return jnp.any(bad), j, a[j]
-
-
-def _checks(pairs):
-    """The first failing ``(code, array, bound)``: ``(ok, code, index, value)``."""
-    code, index, value = jnp.asarray(0), jnp.asarray(0), jnp.asarray(jnp.nan)
-    for c, a, bound in reversed(pairs):  # the first pair that fails wins
-        bad, j, v = _first_bad(a, bound)
-        code, index, value = jnp.where(bad, c, code), jnp.where(bad, j, index), jnp.where(bad, v, value)
-    return code == 0, code, index, value
-
-
-def _record_health(record, bounds):
-    pairs = [(_STATE, record["x"], bounds.state), (_CONTROL, record["v"], bounds.control)]
-    pairs += [(3 + i, record[name], bound) for i, (name, bound) in enumerate(bounds.signals)]
-    return _checks(pairs)
-
-
-def _carry_health(carry, bounds):
-    ok, code, index, value = _checks([(_STATE, carry["x"], bounds.state)])
-    leaves = jax.tree_util.tree_leaves(carry["controller"])
-    finite = jnp.all(jnp.array([jnp.all(jnp.isfinite(a)) for a in leaves]))
-    code = jnp.where(ok & ~finite, _CONTROLLER, code)
-    return ok & finite, code, index, value
-
-
-def _outside(system, x, xd, v):
-    """Whether a fuzzy input of the controller lies outside its interval (False if it has none)."""
-    method = getattr(system.controller, "fuzzy_outside", None)
-    return jnp.asarray(False) if method is None else method(x, xd, v)
-
-
-def _step_metrics(system, window, t0, dt, carry, acc):
-    """One step and its contribution to the metrics; returns ``(carry, acc, v_k)``."""
+def step_metrics(system, window, t0, dt, carry, acc, outside=True):
+    """One step and its contribution to the metrics; returns ``(carry, acc, (v_k, u_k, e_k))``:
+    the actuator's input and output over the step and the tracking error at ``t_k`` (eq. 3).
+    ``outside=False`` (static) leaves out the fuzzy-domain count, the costliest term (it doubles
+    :func:`~.driver.simulate`'s cost per sample)."""
     p = system.plant.p
     w0, w1, control_from = window
     tol = 1e-9 * dt
@@ -104,7 +70,7 @@ def _step_metrics(system, window, t0, dt, carry, acc):
     in_window = jnp.where((t >= w0 - tol) & (t <= w1 + tol), one, 0.0)
     pair_in_window = jnp.where((t - dt >= w0 - tol) & (acc["n"] > 0), in_window, 0.0)
     after = jnp.where(t >= control_from - tol, one, 0.0)
-    outside = jnp.where(_outside(system, measured(system, carry), xd, v), one, 0.0)
+    outside = jnp.where(system.controller.fuzzy_outside(measured(system, carry), xd, v), one, 0.0) if outside else 0.0
     acc = acc | {
         "iae": acc["iae"] + ae * dt,
         "ise": acc["ise"] + e * e * dt,
@@ -119,7 +85,7 @@ def _step_metrics(system, window, t0, dt, carry, acc):
         "outside": acc["outside"] + outside,
         "n": acc["n"] + 1.0,
     }
-    return new, acc, v
+    return new, acc, (v, u, e)
 
 
 def summary_chunk(system, bounds, window, t0, dt, stride, n_intervals, carry, acc, total):
@@ -135,28 +101,23 @@ def summary_chunk(system, bounds, window, t0, dt, stride, n_intervals, carry, ac
 
         def inner(j, st):
             c, a, v_first = st
-            c, a, v = _step_metrics(system, window, t0, dt, c, a)
+            c, a, (v, _, _) = step_metrics(system, window, t0, dt, c, a)
             return c, a, jnp.where(j == 0, v, v_first)
 
         new_carry, new_acc, v_first = jax.lax.fori_loop(0, stride, inner, (carry, acc, jnp.zeros(p)))
-        rec_ok, code, index, value = _record_health(rec | {"v": v_first}, bounds)
-        carry_ok, c_code, c_index, c_value = _carry_health(new_carry, bounds)
+        on_record = divergence.judge_record(rec | {"v": v_first}, bounds)
+        verdict = divergence.first_of(on_record, divergence.judge_state(new_carry["x"], new_carry["controller"], bounds))
         t_end = t0 + sample_time(new_carry["k"], dt)
-        t_fail = jnp.where(rec_ok, t_end, rec["t"])
-        code = jnp.where(rec_ok, c_code, code)
-        index = jnp.where(rec_ok, c_index, index)
-        value = jnp.where(rec_ok, c_value, value)
-        advance = live & rec_ok & carry_ok
-        failed = live & ~(rec_ok & carry_ok)
+        t_fail = jnp.where(on_record.ok, t_end, rec["t"])
+        advance = live & verdict.ok
+        failed = live & ~verdict.ok
         carry = jax.tree_util.tree_map(lambda old, new: jnp.where(advance, new, old), carry, new_carry)
         merged = {k: jnp.where(advance, new_acc[k], acc[k]) for k in acc if k not in STATUS}
         merged |= {
             "alive": acc["alive"] & ~failed,
             "intervals": acc["intervals"] + advance.astype(acc["intervals"].dtype),
             "t_diverged": jnp.where(failed, t_fail, acc["t_diverged"]),
-            "cause": jnp.where(failed, code, acc["cause"]),
-            "cause_index": jnp.where(failed, index, acc["cause_index"]),
-            "cause_value": jnp.where(failed, value, acc["cause_value"]),
+            "verdict": divergence.first_of(verdict, acc["verdict"], use_first=failed),
         }
         return carry, merged
 
@@ -164,18 +125,6 @@ def summary_chunk(system, bounds, window, t0, dt, stride, n_intervals, carry, ac
 
 
 summary_chunk_jit = jax.jit(summary_chunk, static_argnames=("stride", "n_intervals"))
-
-
-def _cause(bounds, code, index, value, p):
-    names = {_STATE: ("state x", bounds.state), _CONTROL: ("control v", bounds.control)}
-    names |= {3 + i: (name, bound) for i, (name, bound) in enumerate(bounds.signals)}
-    if code == _CONTROLLER:
-        return "the controller state is not finite"
-    label, bound = names[code]
-    if label in ("state x", "control v") or np.ndim(value) > 0:
-        label = f"{label}[{index + 1}]"
-    what = "is not finite" if not np.isfinite(value) else f"= {value:.4g} exceeds the bound {bound:g}"
-    return f"{label} {what}"
 
 
 def metric_arrays(acc, window):
@@ -193,23 +142,30 @@ def metric_arrays(acc, window):
     }
 
 
-def summary_values(acc, carry, system, bounds, window, completed):
+def run_metrics(acc, carry, window, outside=True):
     """The metrics of one run as plain numbers: per-output arrays under their names (``iae`` ...)
-    plus ``success``, ``t_diverged``, ``message``, ``zeta_final``, ``fuzzy_outside``."""
+    plus ``zeta_final`` and (if counted, ``outside``) ``fuzzy_outside``; what :func:`summarize`
+    and :func:`~.driver.simulate` report."""
     out = {k: np.asarray(v) for k, v in metric_arrays(acc, window).items()}
-    acc = {k: np.asarray(v) for k, v in acc.items()}
     zeta = carry["controller"].get("zeta") if isinstance(carry["controller"], dict) else None
-    success = bool(acc["alive"]) and completed
-    out |= {
-        "success": success,
-        "t_diverged": None if success else float(acc["t_diverged"]),
-        "message": "completed" if success else (
-            f"diverged at t = {float(acc['t_diverged']):.4f} s: "
-            + _cause(bounds, int(acc["cause"]), int(acc["cause_index"]), float(acc["cause_value"]), system.plant.p)),
-        "zeta_final": float(np.asarray(zeta)) if zeta is not None else float("nan"),
-        "fuzzy_outside": float(acc["outside"] / acc["n"]) if acc["n"] else float("nan"),
-    }
+    out["zeta_final"] = float(np.asarray(zeta)) if zeta is not None else float("nan")
+    out["window"], out["control_from"] = [float(window[0]), float(window[1])], float(window[2])
+    if outside:
+        n = float(acc["n"])
+        out["fuzzy_outside"] = float(acc["outside"]) / n if n else float("nan")
     return out
+
+
+def summary_values(acc, carry, system, bounds, window, completed):
+    """:func:`run_metrics` plus ``success``, ``t_diverged`` and ``message``."""
+    verdict = divergence.Verdict(*(np.asarray(a) for a in acc["verdict"]))
+    success = bool(acc["alive"]) and completed
+    t_diverged = float(acc["t_diverged"])
+    return run_metrics(acc, carry, window) | {
+        "success": success,
+        "t_diverged": None if success else t_diverged,
+        "message": "completed" if success else divergence.message(verdict, bounds, t_diverged),
+    }
 
 
 # --- running -------------------------------------------------------------------------------------
@@ -231,10 +187,11 @@ def judging_window(t_final, window=None, control_from=1.0):
 
 
 def _prepare(system, x0, t_final, dt, t0, record_dt, bounds):
-    from .driver import initial_carry, resolve_bounds, run_settings
+    from .driver import initial_carry, run_settings
 
     stride, n_steps, _ = run_settings(t_final, dt, t0, record_dt)
-    return stride, n_steps // stride, resolve_bounds(system, bounds), initial_carry(system, x0, t0, dt, t_final)
+    bounds = divergence.resolve_bounds(system.controller, bounds)
+    return stride, n_steps // stride, bounds, initial_carry(system, x0, t0, dt, t_final)
 
 
 def summarize(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, window=None, control_from=1.0,

@@ -22,7 +22,7 @@ from .objective import Objective
 from .spec import TuneSpec, conditions, load_tune_spec, tune_spec_names, unit_box_start
 
 __all__ = ["run", "cost_and_gradient", "load_tune_spec", "tune_spec_names", "quick_trials", "TuneResult",
-           "METHODS"]
+           "METHODS", "failed_by_cause", "validation_failure"]
 
 METHODS = ("cmaes", "gradient")
 QUICK_TRIALS = {"cmaes": 8, "gradient": 3}
@@ -86,6 +86,25 @@ def cost_and_gradient(spec, values=None, *, quick=False):
     if not verdict.ok:
         raise ConfigError(f"no gradient at these values: {verdict.reason}")
     return verdict.value, gradient
+
+
+def failed_by_cause(records):
+    """``{cause: count}`` of the failed trials (:attr:`~.objective.Verdict.cause`), most first."""
+    counts = {}
+    for t in records:
+        if t.value is None:
+            cause = t.user_attrs.get("cause") or "failed"
+            counts[cause] = counts.get(cause, 0) + 1
+    return dict(sorted(counts.items(), key=lambda kv: -kv[1]))
+
+
+def validation_failure(result):
+    """The one line saying why the tuned values fail validation (a divergence, or the constraint
+    and its value), or None when they pass."""
+    tuned = next((v for v in result.validation if v["config"] == "tuned"), None)
+    if tuned is None or not tuned["reason"]:
+        return None
+    return f"validation: the tuned values fail on the held-out conditions: {tuned['reason']}"
 
 
 def _validation(spec, objective, best, engine, quick):
@@ -196,6 +215,7 @@ def run(spec, out=None, *, trials=None, method="cmaes", workers=None, batch=None
         records = store.records()
         facts = {"method": method, "engine": engine.name, "trials": len(records),
                  "computed": len(records) - already, "failed": sum(t.value is None for t in records),
+                 "failed_by_cause": failed_by_cause(records),
                  "wall_s": wall, "total_wall_s": store.wall_s(), "validation_wall_s": v_wall, "training_runs": conds.n,
                  "training_horizon": conds.horizon, "quick": quick, "storage": url if storage else None}
         result = TuneResult(spec=spec, best=best, best_value=None if best_trial is None else best_trial.value,

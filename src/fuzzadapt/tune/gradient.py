@@ -11,9 +11,10 @@ builders: pydantic, converters) is not traced, so its derivative is taken by cen
 of the build, which is exact to rounding for the builders' affine maps (a gain is copied into a
 leaf) and second-order accurate otherwise. Everything after the build is differentiated exactly.
 
-The law must be differentiable where it is evaluated: ``robust = "sign"`` is refused (use
-``"tanh"`` or ``"arctan"``). Dead-zones and max-type metrics (``max_e``, ``max_v``) are
-differentiable almost everywhere, which is what a gradient step needs.
+The law must be differentiable where it is evaluated: a law with switches (``robust = "sign"``,
+an adaptation dead-zone: the controller's ``nonsmooth_terms()``) is refused. The actuator's
+dead-zone (79) and max-type metrics (``max_e``, ``max_v``) are differentiable almost everywhere,
+which is what a gradient step needs.
 """
 
 import functools
@@ -28,22 +29,15 @@ __all__ = ["cost_and_gradient_on", "check_differentiable", "run_gradient"]
 
 
 def check_differentiable(loop, label="the scenario"):
-    """A ConfigError unless the controller's law is differentiable: no ``Sign`` robust term, and no
-    adaptation dead-zone (a hard switch: the laws turn on and off where ``|S_i|`` crosses it, so the
-    cost jumps wherever a run crosses it, and its local derivative says nothing of its trend; such
-    a gradient was measured with the opposite sign to the finite difference)."""
-    controller = loop.controller
-    robust = getattr(controller, "robust", None)
-    if robust is not None and not robust.smooth:
-        raise ConfigError(f"--method gradient needs a differentiable law, but {label} has controller.robust = "
-                          f"\"{robust.kind}\" (Sign); set controller.robust = \"tanh\" or \"arctan\"")
-    mods = getattr(controller, "modifications", None)
-    for name in ("deadzone", "zeta_deadzone"):
-        value = np.asarray(getattr(mods, name, 0.0))
-        if np.any(value > 0):
-            raise ConfigError(f"--method gradient needs a differentiable law, but {label} has "
-                              f"controller.modifications.{name} = {value.tolist()} (adaptation switched on and off "
-                              f"at a threshold); set it to 0, or use --method cmaes")
+    """A ConfigError unless the controller's law is differentiable: it names the switches the
+    controller declares (:meth:`~fuzzadapt.protocols.Controller.nonsmooth_terms`: a ``Sign`` robust
+    term, an adaptation dead-zone). At a switch the cost jumps wherever a run crosses it, and its
+    local derivative says nothing of its trend (a dead-zone's gradient was measured with the
+    opposite sign to the finite difference)."""
+    terms = loop.controller.nonsmooth_terms()
+    if terms:
+        raise ConfigError(f"--method gradient needs a differentiable law, but {label} has "
+                          + "; ".join(f"controller.{term}" for term in terms) + "; or use --method cmaes")
 
 
 def _built(settings, values):
@@ -113,7 +107,8 @@ def cost_and_gradient_on(spec, objective, conditions, values):
     ``{path: d cost / d value}`` (exact through the loop, module docstring). Runs of one structure
     are one ``vmap``ped batch; the aggregate (mean, or the worst run) is taken over all of them."""
     from ..campaign.runs import row_of
-    from ..simulation.driver import resolve_bounds, run_settings
+    from ..simulation.divergence import resolve_bounds
+    from ..simulation.driver import run_settings
     from ..simulation.summary import judging_window, summary_values
 
     settings = conditions.settings
@@ -136,7 +131,7 @@ def cost_and_gradient_on(spec, objective, conditions, values):
         t_carries.append([_tangent(a[1], b[1], h) for a, b in zip(*bumped)])
     stride, n_steps, _ = run_settings(run["t_final"], run["dt"], 0.0, run["record_dt"])
     total = n_steps // stride
-    bounds = resolve_bounds(loops[0])
+    bounds = resolve_bounds(loops[0].controller)
     window = judging_window(run["t_final"], settings.window, settings.control_from)
     fn = _jvp_fn(stride, total)
     n, k = len(loops), len(spec.params)

@@ -48,8 +48,10 @@ def columns(metrics):
 @dataclasses.dataclass(frozen=True)
 class Verdict:
     """How a candidate did on its conditions: ``value`` the aggregated cost (NaN when it failed),
-    ``ok``, ``reason`` (empty when ok), ``penalty`` (the rank CMA-ES gets for a failure), and the
-    counts and costs per run."""
+    ``ok``, ``reason`` (empty when ok), ``penalty`` (the rank CMA-ES gets for a failure), the
+    counts and costs per run, and ``cause``, the failure's kind in a word or two (``"diverged"``,
+    ``"max_v over its bound"``, ``"refused"``, ``"cost not finite"``; empty when ok) by which a
+    tuning counts its failed trials."""
 
     value: float
     ok: bool
@@ -58,6 +60,7 @@ class Verdict:
     n_runs: int
     n_bounded: int
     costs: tuple
+    cause: str = ""
 
     @property
     def score(self):
@@ -104,21 +107,22 @@ class Objective:
         if self.bounded and failed:
             lost = float(np.mean([1.0 - r["t_diverged"] / horizon for r in failed]))
             return Verdict(math.nan, False, f"{len(failed)} of {n} runs diverged (first: {failed[0]['message']})",
-                           1e9 * (1.0 + len(failed) / n + lost), **counts)
-        excess, reason = [], ""
+                           1e9 * (1.0 + len(failed) / n + lost), **counts, cause="diverged")
+        excess, reason, cause = [], "", ""
         for metric, bound in self.limits:
             worst = max(float(r[metric]) for r in rows)
             if not worst <= bound:
                 excess.append((worst - bound) / max(abs(bound), 1e-300) if math.isfinite(worst) else 1e3)
                 reason = reason or f"{metric} = {worst:.4g} exceeds its bound {bound:g}"
+                cause = cause or f"{metric} over its bound"
         if excess:
-            return Verdict(math.nan, False, reason, 1e6 * (1.0 + min(max(excess), 1e3)), **counts)
+            return Verdict(math.nan, False, reason, 1e6 * (1.0 + min(max(excess), 1e3)), **counts, cause=cause)
         value = float(self.combine(costs))
         if not math.isfinite(value):
-            return Verdict(math.nan, False, "the cost is not finite", 1e9 * 3.0, **counts)
+            return Verdict(math.nan, False, "the cost is not finite", 1e9 * 3.0, **counts, cause="cost not finite")
         return Verdict(value, True, "", math.nan, **counts)
 
     @staticmethod
     def refused(reason, n):
         """The verdict of a candidate the scenario refuses (a ConfigError on its values)."""
-        return Verdict(math.nan, False, f"refused by the scenario: {reason}", 1e12, n, 0, ())
+        return Verdict(math.nan, False, f"refused by the scenario: {reason}", 1e12, n, 0, (), cause="refused")

@@ -37,29 +37,27 @@
     random = { samples = 32, seed = 99, "plant.params.m1" = { uniform = [1.5, 2.5] } }
     compare = ["robot-deadzone-robust-1khz"]   # optional: shipped configurations judged alongside
 
+The file is a :class:`TuneFile` (its shared parts in :mod:`fuzzadapt.campaign.spec_model`).
 Tuned values live in a unit box: ``u = (value - low) / (high - low)``, or the same in ``log``
 for a ``log = true`` parameter, so CMA-ES's step and Adam's learning rate are in units of each
 range whatever its scale.
 """
 
 import dataclasses
-import hashlib
-import json
 import math
+from typing import Literal
 
 import numpy as np
+from pydantic import ConfigDict, Field, model_validator
 
-from ..campaign.spec import finite_number
+from ..campaign.spec_model import (Conditions, Horizon, PathKey, Positive, Spec, SpecFile, Table, Values, canonical,
+                                   pairs, read_spec, shipped_specs)
+from ..config.validation import did_you_mean, validate
 from ..errors import ConfigError
 
-__all__ = ["Param", "TuneSpec", "parse_tune_spec", "load_tune_spec", "tune_spec_names", "conditions",
+__all__ = ["Param", "TuneSpec", "TuneFile", "parse_tune_spec", "load_tune_spec", "tune_spec_names", "conditions",
            "metric_names", "unit_box_start", "value_at", "with_fixed_values", "COST_FUNCTIONS"]
 
-_TOP = {"base", "horizon", "dt", "window", "trials", "seed", "population", "sigma", "learning_rate", "set",
-        "params", "train", "objective", "constraints", "validate", "name", "title"}
-_VALIDATE = {"horizon", "window", "grid", "random", "compare"}
-_TRAIN = {"grid", "random"}
-AGGREGATES = ("mean", "max")
 # the functions a cost may call: smooth ones and the few a weighted sum needs
 COST_FUNCTIONS = ("sqrt", "log", "exp", "abs", "min", "max", "tanh")
 
@@ -90,12 +88,82 @@ class Param:
         return self.high - self.low
 
 
+class ParamRange(Table):
+    """A ``[params]`` entry: ``{ low = ..., high = ..., log = false }``."""
+
+    low: float
+    high: float
+    log: bool = False
+
+    @model_validator(mode="after")
+    def _order(self):
+        if not self.low < self.high:
+            raise ValueError(f"bounds in the wrong order: low = {self.low:g}, high = {self.high:g} needs low < high")
+        if self.log and self.low <= 0:
+            raise ValueError(f"log = true needs low > 0, got low = {self.low:g}")
+        return self
+
+
+class Objective(Table):
+    """``[objective]``: the cost of a run (an expression of its metric columns) and the aggregate
+    over the conditions."""
+
+    cost: str = "ise"
+    aggregate: Literal["mean", "max"] = "mean"
+
+
+class Constraints(Table):
+    """``[constraints]``: ``bounded`` (every run), and metric = bound (the metric <= bound in every
+    run; the metric names are checked against the base plant's outputs)."""
+
+    model_config = ConfigDict(extra="allow")
+
+    bounded: bool = True
+    __pydantic_extra__: dict[str, float] = Field(init=False)
+
+
+class HeldOut(Horizon, Conditions):
+    """``[validate]``: its own horizon and window, conditions (a grid or random table it leaves out
+    is the training one) and the shipped configurations judged alongside."""
+
+    compare: list[str] = []
+
+
+class TuneFile(SpecFile):
+    """A tuning spec file: :class:`~fuzzadapt.campaign.spec_model.SpecFile` and what is tuned, on
+    which conditions, for which cost. A tuned path is neither set nor varied by ``[train]``."""
+
+    name: str = "tuned"
+    trials: int = Field(64, ge=1)
+    seed: int = Field(0, ge=0)
+    population: int | None = Field(None, ge=2)
+    sigma: Positive = 0.2
+    learning_rate: Positive = 0.02
+    fixed: Values = Field({}, alias="set")
+    params: dict[PathKey, ParamRange] = {}
+    train: Conditions = Conditions()
+    objective: Objective = Objective()
+    constraints: Constraints = Constraints()
+    held_out: HeldOut = Field(HeldOut(), alias="validate")
+
+    @model_validator(mode="after")
+    def _roles(self):
+        if not self.params:
+            raise ValueError("[params] names nothing to tune")
+        fixed, varied = {p for p, _ in pairs(self.fixed)}, set(self.train.varied())
+        for path in map(canonical, self.params):
+            if path in fixed:
+                raise ValueError(f"`{path}` is both set and tuned")
+            if path in varied:
+                raise ValueError(f"`{path}` is both tuned and varied by [train]")
+        return self
+
+
 @dataclasses.dataclass(frozen=True)
-class TuneSpec:
-    base: str
-    horizon: float | None
-    dt: float | None
-    window: tuple | None
+class TuneSpec(Spec):
+    """A validated tuning spec (base, horizon, dt, window, source and data:
+    :class:`~fuzzadapt.campaign.spec_model.Spec`)."""
+
     trials: int
     seed: int
     population: int | None
@@ -112,29 +180,6 @@ class TuneSpec:
     compare: tuple  # scenario names or files
     name: str
     outputs: int  # p, the base plant's outputs
-    source: str
-    data: dict = dataclasses.field(compare=False, hash=False)
-
-    def digest(self):
-        """A hash of what the spec asks for (a storage holds the trials of one spec)."""
-        return hashlib.sha256(json.dumps(self.data, sort_keys=True, default=str).encode()).hexdigest()[:16]
-
-
-def _whole(value, key, minimum):
-    if type(value) is not int or value < minimum:
-        raise ConfigError(f"{key}: expected a whole number >= {minimum}, got {value!r}")
-    return value
-
-
-def _table(data, key, label, allowed=None):
-    value = data.get(key, {})
-    if not isinstance(value, dict):
-        raise ConfigError(f"{label}: [{key}] must be a table, got {value!r}")
-    if allowed is not None:
-        unknown = sorted(set(value) - allowed)
-        if unknown:
-            raise ConfigError(f"{label}: {key}.{unknown[0]}: unknown key (expected {', '.join(sorted(allowed))})")
-    return value
 
 
 def value_at(data, path):
@@ -157,22 +202,11 @@ def value_at(data, path):
 
 
 def _param(path, entry, label, base):
-    from ..config.paths import format_path, parse_path
-
+    """The :class:`Param` of a ``[params]`` entry, its path a numeric value of the base."""
     key = f"{label}: params.\"{path}\""
-    canonical = format_path(parse_path(path))
-    if not isinstance(entry, dict) or not {"low", "high"} <= set(entry) or set(entry) - {"low", "high", "log"}:
-        raise ConfigError(f"{key}: expected {{ low = ..., high = ..., log = false }}, got {entry!r}")
-    low, high = finite_number(entry["low"], f"{key}.low"), finite_number(entry["high"], f"{key}.high")
-    log = entry.get("log", False)
-    if type(log) is not bool:
-        raise ConfigError(f"{key}.log: expected true or false, got {log!r}")
-    if not low < high:
-        raise ConfigError(f"{key}: bounds in the wrong order: low = {low:g}, high = {high:g} needs low < high")
-    if log and low <= 0:
-        raise ConfigError(f"{key}: log = true needs low > 0, got low = {low:g}")
+    path = canonical(path)
     try:
-        current = value_at(base, canonical)
+        current = value_at(base, path)
     except ConfigError as exc:
         raise ConfigError(f"{key}: the base scenario has no such value ({exc})") from None
     numeric = type(current) in (int, float) or (
@@ -180,7 +214,7 @@ def _param(path, entry, label, base):
     if not numeric:
         raise ConfigError(f"{key}: not a numeric value (the base has {current!r}); only numbers and lists of "
                           "numbers can be tuned")
-    return Param(canonical, low, high, log)
+    return Param(path, entry.low, entry.high, entry.log)
 
 
 def _conditions_table(table, key, label, base, horizon, dt, window):
@@ -202,96 +236,51 @@ def metric_names(p):
     return tuple(METRIC_COLUMNS) + tuple(f"{m}_{i + 1}" for m in METRIC_COLUMNS for i in range(p))
 
 
-def parse_tune_spec(data, label="tune spec"):
-    """Validate a tuning spec given as a dict; errors name the key. The base scenario is read to
-    check the tuned paths and the cost's metric names."""
-    from ..config import scenario_data
-    from ..config.paths import format_path, parse_path
-    from ..expressions import FUNCTIONS, parse
-
-    if not isinstance(data, dict):
-        raise ConfigError(f"{label}: a tuning spec is a table, got {type(data).__name__}")
-    unknown = sorted(set(data) - _TOP)
-    if unknown:
-        raise ConfigError(f"{label}: unknown key `{unknown[0]}` (a tuning spec has {', '.join(sorted(_TOP))})")
-    if not isinstance(data.get("base"), str):
-        raise ConfigError(f"{label}: `base` must name a scenario (a shipped name or a file)")
-    base_data, _ = scenario_data(data["base"])
-    horizon = None if data.get("horizon") is None else finite_number(data["horizon"], f"{label}: horizon", True)
-    dt = None if data.get("dt") is None else finite_number(data["dt"], f"{label}: dt", True)
-    window = data.get("window")
-    trials = _whole(data.get("trials", 64), f"{label}: trials", 1)
-    seed = _whole(data.get("seed", 0), f"{label}: seed", 0)
-    population = data.get("population")
-    population = None if population is None else _whole(population, f"{label}: population", 2)
-    sigma = finite_number(data.get("sigma", 0.2), f"{label}: sigma", True)
-    learning_rate = finite_number(data.get("learning_rate", 0.02), f"{label}: learning_rate", True)
-
-    fixed = []
-    for path, value in _table(data, "set", label).items():
-        fixed.append((format_path(parse_path(path)), value))
-    params_table = _table(data, "params", label)
-    if not params_table:
-        raise ConfigError(f"{label}: [params] names nothing to tune")
-    with_fixed = with_fixed_values(base_data, fixed, label)
-    params = tuple(_param(path, entry, label, with_fixed) for path, entry in params_table.items())
-    fixed_paths = {p for p, _ in fixed}
-    for prm in params:
-        if prm.path in fixed_paths:
-            raise ConfigError(f"{label}: `{prm.path}` is both set and tuned")
-
-    train = _table(data, "train", label, _TRAIN)
-    train_spec = _conditions_table(train, "train", label, data["base"], horizon, dt, window)
-    tuned_paths = {prm.path for prm in params}
-    varied = set(train_spec.varied) if train_spec else set()
-    clash = sorted(tuned_paths & varied)
-    if clash:
-        raise ConfigError(f"{label}: `{clash[0]}` is both tuned and varied by [train]")
-
-    objective = _table(data, "objective", label, {"cost", "aggregate"})
-    cost = objective.get("cost", "ise")
-    aggregate = objective.get("aggregate", "mean")
-    if aggregate not in AGGREGATES:
-        raise ConfigError(f"{label}: objective.aggregate: expected \"mean\" or \"max\", got {aggregate!r}")
-    p = _outputs(base_data)
-    names = metric_names(p)
-    parse(cost, key=f"{label}: objective.cost", names=names,
-          functions={k: FUNCTIONS[k] for k in COST_FUNCTIONS})
-
-    constraints = _table(data, "constraints", label)
-    bounded = constraints.get("bounded", True)
-    if type(bounded) is not bool:
-        raise ConfigError(f"{label}: constraints.bounded: expected true or false, got {bounded!r}")
-    limits = []
-    for metric, bound in constraints.items():
-        if metric == "bounded":
-            continue
+def _limits(constraints, names, label):
+    """``((metric, bound), ...)`` of ``[constraints]``, each metric one of ``names``."""
+    for metric in constraints.model_extra:
         if metric not in names:
             raise ConfigError(f"{label}: constraints.{metric}: unknown metric (expected bounded or one of "
-                              f"{', '.join(names[:8])}, ...)")
-        limits.append((metric, finite_number(bound, f"{label}: constraints.{metric}")))
+                              f"{', '.join(names[:8])}, ...){did_you_mean(metric, ('bounded',) + names)}")
+    return tuple(constraints.model_extra.items())
 
-    validate = dict(_table(data, "validate", label, _VALIDATE))
-    v_horizon = validate.get("horizon", horizon)
-    if v_horizon is not None:
-        v_horizon = finite_number(v_horizon, f"{label}: validate.horizon", True)
-    v_window = validate.get("window")
-    validate |= {k: train[k] for k in ("grid", "random") if k in train and k not in validate}
-    _conditions_table(validate, "validate", label, data["base"], v_horizon, dt, v_window)
-    compare = validate.pop("compare", [])
-    if not (isinstance(compare, list) and all(isinstance(c, str) for c in compare)):
-        raise ConfigError(f"{label}: validate.compare: expected a list of scenario names or files, got {compare!r}")
-    for name in compare:
+
+def _as_written(table):
+    """The ``grid`` and ``random`` tables of ``[train]`` or ``[validate]`` as the file has them."""
+    return {k: table[k] for k in ("grid", "random") if k in table}
+
+
+def parse_tune_spec(data, label="tune spec"):
+    """Validate a tuning spec given as a dict (:class:`TuneFile`); errors name ``label`` and the
+    key. The base scenario is read to check the tuned paths and the cost's metric names, and the
+    training and validation conditions are checked as sweeps."""
+    from ..config import scenario_data
+    from ..expressions import FUNCTIONS, parse
+
+    spec = validate(TuneFile, data, label)
+    base_data, _ = scenario_data(spec.base)
+    fixed = pairs(spec.fixed)
+    with_fixed = with_fixed_values(base_data, fixed, label)
+    params = tuple(_param(path, entry, label, with_fixed) for path, entry in spec.params.items())
+    p = _outputs(base_data)
+    names = metric_names(p)
+    parse(spec.objective.cost, key=f"{label}: objective.cost", names=names,
+          functions={k: FUNCTIONS[k] for k in COST_FUNCTIONS})
+    limits = _limits(spec.constraints, names, label)
+    held_out = spec.held_out
+    for name in held_out.compare:
         scenario_data(name)
-    validate = {"horizon": v_horizon, "window": v_window} | {k: validate[k] for k in ("grid", "random") if k in validate}
-    name = data.get("name", "tuned")
-    if not isinstance(name, str):
-        raise ConfigError(f"{label}: name: expected a string, got {name!r}")
-    return TuneSpec(base=data["base"], horizon=horizon, dt=dt, window=None if window is None else tuple(window),
-                    trials=trials, seed=seed, population=population, sigma=sigma, learning_rate=learning_rate,
-                    fixed=tuple(fixed), params=params, train=train, cost=cost, aggregate=aggregate, bounded=bounded,
-                    limits=tuple(limits), validate=validate, compare=tuple(compare), name=name, outputs=p, source=label,
-                    data=data)
+    train = _as_written(data.get("train", {}))
+    validate_tables = {"horizon": spec.horizon if held_out.horizon is None else held_out.horizon,
+                       "window": held_out.window} | train | _as_written(data.get("validate", {}))
+    tuning = TuneSpec(
+        **spec.shared(data, label), trials=spec.trials, seed=spec.seed, population=spec.population, sigma=spec.sigma,
+        learning_rate=spec.learning_rate, fixed=fixed, params=params, train=train, cost=spec.objective.cost,
+        aggregate=spec.objective.aggregate, bounded=spec.constraints.bounded, limits=limits,
+        validate=validate_tables, compare=tuple(held_out.compare), name=spec.name, outputs=p)
+    for which in ("train", "validate"):
+        conditions(tuning, which)
+    return tuning
 
 
 def with_fixed_values(base_data, fixed, label="base"):
@@ -315,15 +304,11 @@ def _outputs(base_data):
 
 def tune_spec_names():
     """The tuning specs shipped in the package (``specs/tune-*.toml``)."""
-    from ..campaign.spec import _shipped_specs
-
-    return [n for n in _shipped_specs() if n.startswith("tune-")]
+    return shipped_specs("tune-")
 
 
 def load_tune_spec(source):
     """A tuning spec from a shipped name, a TOML file, or a dict (already read)."""
-    from ..campaign.spec import read_spec
-
     if isinstance(source, dict):
         return parse_tune_spec(source)
     return parse_tune_spec(*read_spec(source, what="tuning spec"))

@@ -74,7 +74,7 @@ class TrialStore:
         distributions = {p.path: optuna.distributions.FloatDistribution(p.low, p.high, log=p.log)
                          for p in self.spec.params}
         now = time.perf_counter()
-        user = dict(attrs) | {"reason": verdict.reason, "n_runs": verdict.n_runs, "n_bounded": verdict.n_bounded,
+        user = dict(attrs) | {"reason": verdict.reason, "cause": verdict.cause, "n_runs": verdict.n_runs, "n_bounded": verdict.n_bounded,
                               "penalty": None if math.isnan(verdict.penalty) else verdict.penalty,
                               "wall_s": now - self.clock}  # since the previous trial (or the start) of this call
         self.clock = now
