@@ -20,7 +20,7 @@ $(TEST_STAMP): $(BIN)/python pyproject.toml
 
 ## make demo: install, then reproduce the paper's figures into results/
 demo: $(STAMP)
-	$(BIN)/fuzzadapt reproduce --out results
+	$(BIN)/fuzzadapt reproduce --out results --force
 
 ## make test: install with the test extras, then run the whole suite
 test: $(TEST_STAMP)

@@ -258,8 +258,9 @@ def test_text_output_one_line_per_check():
     lines = []
     assert check_command("robot-deadzone", samples=20, run_seconds=0, echo=lines.append) == 0
     text = lines[0].splitlines()
-    assert len(text) == 1 + 8 + 1
-    assert [line.split()[0] for line in text[1:-1]] == ["PASS", "PASS", "PASS", "PASS", "PASS", "N/A", "N/A", "PASS"]
+    assert len(text) == 1 + 9 + 1
+    assert [line.split()[0] for line in text[1:-1]] == ["PASS", "PASS", "PASS", "PASS", "PASS", "N/A", "N/A", "PASS",
+                                                        "PASS"]
     assert text[-1].startswith("all checks hold")
 
 
@@ -312,7 +313,7 @@ def test_run_warns_of_a_sample_period_too_long(tmp_path, run_cli):
     assert warning == ("fuzzadapt: warning: dt = 0.05 s leaves 20 samples over the 1 s horizon (fewer than 100): "
                        "the sampled loop is far from the paper's continuous-time one")
     assert (tmp_path / "OUT" / "robot-deadzone.csv").is_file()
-    proc = run_cli(["run", "robot-deadzone", "--t-final", "0.1", "--out", "OUT"], tmp_path)
+    proc = run_cli(["run", "robot-deadzone", "--t-final", "0.1", "--out", "OUT", "--force"], tmp_path)
     assert proc.returncode == 0 and "warning" not in proc.stderr
 
 
@@ -372,3 +373,38 @@ def test_a_new_controller_kind_is_checked_from_its_protocol():
         # the domain: x1 and x3 from the declared system, the hull [-3, 3] for the others
         assert results["lemma1"].evidence["domain"]["lo"] == [-1.0, -3.0, -3.0, -3.0]
         assert set(results["coverage"].evidence["systems"]) == {"controller.shape[0]"}
+
+
+# --- the Nussbaum gain's signs on the zeta interval (issue 22, point 1) ---------------------------------
+
+@pytest.mark.parametrize("nussbaum, limit, warned", [
+    ("N1", 1.5, True),    # z^2 cos z >= 0 on [-1.5, 1.5]: the search never sees N < 0
+    ("N2", 1.5, True),    # both signs on [-1.5, 1.5], but positive on [0, 1.5] where zeta rises
+    ("N3", 1.5, False),   # cos(pi z / 2) exp(z^2) < 0 beyond z = 1
+    ("N1", None, False),  # no projection: the divergence bound 25 leaves both signs
+])
+def test_nussbaum_range_warns_when_n_has_one_sign(nussbaum, limit, warned):
+    from fuzzadapt.check import PASS, WARN, check_nussbaum_range, nussbaum_warning
+
+    sets = [f"controller.nussbaum={nussbaum!r}".replace("'", '"')]
+    if limit is not None:
+        sets.append(f"controller.modifications.zeta_limit={limit}")
+    controller = build(load_scenario("robot-deadzone", sets))[0].controller
+    result = check_nussbaum_range(controller)
+    warning = nussbaum_warning(controller)
+    assert (result.verdict == WARN) == warned == (warning is not None)
+    if warned:
+        assert warning.startswith(f"{nussbaum}(zeta) is never negative on the zeta interval")
+        assert "N in [" in warning and "zeta_limit" in warning
+    else:
+        assert result.verdict == PASS and "takes both signs" in result.message
+
+
+def test_nussbaum_range_is_na_without_a_nussbaum_gain():
+    from fuzzadapt.check import NA, check_nussbaum_range
+
+    data, label = scenario_data("robot-deadzone")
+    controller_table = {k: v for k, v in data["controller"].items() if k not in ("nussbaum", "zeta0")}
+    data["controller"] = controller_table | {"kind": "known-direction", "direction": [1.0, 1.0]}
+    controller = build(parse_scenario(data, label))[0].controller
+    assert check_nussbaum_range(controller).verdict == NA

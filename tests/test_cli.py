@@ -9,7 +9,10 @@ import pytest
 
 from fuzzadapt.config import scenario_names
 
-HEADER = "t,y1,y2,yd1,yd2,e1,e2,e1_d1,e2_d1,S1,S2,v1,v2,u1,u2,zeta,N"
+HEADER = ("t,y1,y2,yd1,yd2,e1,e2,e1_d1,e2_d1,S1,S2,v1,v2,u1,u2,"
+          "v1_min,v2_min,v1_max,v2_max,v1_mean,v2_mean,u1_min,u2_min,u1_max,u2_max,u1_mean,u2_mean,"
+          "e1_min,e2_min,e1_max,e2_max,e1_mean,e2_mean,zeta,N")
+OUTPUTS = ["robot-deadzone.csv", "robot-deadzone.manifest.json", "robot-deadzone.png", "robot-deadzone.resolved.toml"]
 
 
 def _cli(args, cwd, timeout=300):
@@ -36,13 +39,13 @@ def test_run_writes_csv_and_png(tmp_path):
     csv, png = out / "robot-deadzone.csv", out / "robot-deadzone.png"
     assert csv.is_file() and png.is_file()
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert sorted(p.name for p in out.iterdir()) == ["robot-deadzone.csv", "robot-deadzone.png"]
+    assert sorted(p.name for p in out.iterdir()) == OUTPUTS
 
     text = csv.read_text().splitlines()
     assert text[0] == HEADER
     data = np.loadtxt(csv, delimiter=",", skiprows=1, ndmin=2)
     cols = {name: data[:, i] for i, name in enumerate(HEADER.split(","))}
-    assert data.shape[1] == 17
+    assert data.shape[1] == 35
     t = cols["t"]
     assert t[0] == 0.0
     np.testing.assert_allclose(np.diff(t), 1e-3, rtol=0, atol=1e-9)  # 1 kHz record

@@ -151,6 +151,17 @@ def test_a_file_of_more_than_the_size_limit_is_refused(tmp_path, run_cli):
     _run_refused(run_cli, tmp_path, ["run", "s.toml"], ["s.toml", "10000000 bytes", "FUZZADAPT_MAX_FILE_BYTES"], files)
 
 
+def test_a_long_list_of_wrong_values_is_refused_quickly(tmp_path, run_cli):
+    """100 000 entries of the wrong type: 100 000 errors, one line, in seconds (not quadratic)."""
+    import time
+
+    files = {"s.toml": 'base = "robot-deadzone"\n[[controller.fuzzy]]\ninputs = [' + ", ".join(["1.0"] * 100_000)
+             + ']\nintervals = [[-1.0, 1.0]]\n'}
+    start = time.perf_counter()
+    _run_refused(run_cli, tmp_path, ["run", "s.toml"], ["controller.fuzzy[0].inputs[0]"], files)
+    assert time.perf_counter() - start < 20
+
+
 # --- deep nesting -------------------------------------------------------------------------------
 
 NESTED = {
@@ -250,7 +261,9 @@ def test_a_mathtext_title_runs_and_writes_both_files(tmp_path, run_cli):
     (tmp_path / "s.toml").write_text('base = "robot-deadzone"\ntitle = \'$\\frac{1}{$ and $x^$\'\n')
     proc = run_cli(["run", "s.toml", "--t-final", "0.01", "--out", "OUT"], tmp_path)
     assert proc.returncode == 0, proc.stderr
-    assert {p.name for p in (tmp_path / "OUT").iterdir()} == {"robot-deadzone.csv", "robot-deadzone.png"}
+    assert {p.name for p in (tmp_path / "OUT").iterdir()} == {"robot-deadzone.csv", "robot-deadzone.png",
+                                                              "robot-deadzone.resolved.toml",
+                                                              "robot-deadzone.manifest.json"}
 
 
 # --- types and names accepted silently before -----------------------------------------------------

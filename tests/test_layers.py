@@ -16,7 +16,7 @@ LAYERS = [
     ("simulation", ["simulation"]),
     ("configuration", ["config", "runner"]),
     ("results", ["metrics", "claims", "report", "plotting", "provenance"]),
-    ("workflows", ["reproduce", "sensitivity", "study", "long_runs", "online", "interop", "check", "campaign",
+    ("workflows", ["run_folder", "reproduce", "sensitivity", "study", "long_runs", "online", "interop", "check", "campaign",
                    "sweep", "tune"]),
     ("command line", ["cli", "__init__", "__main__"]),
 ]

@@ -45,4 +45,5 @@ def test_reproduce_only_one_and_unknown_name(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "fuzzadapt.cli", "reproduce", "--out", str(out), "--only",
                            "robot-backlash"], capture_output=True, text=True, cwd=tmp_path, timeout=300)
     assert proc.returncode == 0, proc.stderr
-    assert sorted(p.name for p in out.iterdir()) == ["metrics.json", "report.md", "robot-backlash.csv", "robot-backlash.png"]
+    assert sorted(p.name for p in out.iterdir()) == ["manifest.json", "metrics.json", "report.md", "robot-backlash.csv",
+                                                     "robot-backlash.png", "robot-backlash.resolved.toml"]

@@ -48,49 +48,56 @@ def list_cmd():
 @cli.command()
 @click.argument("scenario")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("results"), show_default=True,
-              help="Folder for <name>.csv and <name>.png.")
+              help="Folder for <name>.csv, <name>.png, <name>.resolved.toml and manifest.json.")
 @click.option("--t-final", type=float, default=None, help="Horizon in seconds (default: the file's).")
 @click.option("--dt", type=float, default=None, help="Sample period in seconds (default: the file's).")
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
               help="Change one scenario value (repeatable): a dotted path, [i] for a list entry, a TOML value, "
                    "e.g. --set controller.gamma1=[100,100] --set plant.x0[0]=0.3.")
+@click.option("--figure", type=click.Choice(["auto", "paper", "engineer"]), default="auto", show_default=True,
+              help="The figure: the paper's layout, or y, |e|, v and u bands, zeta per output (auto: the paper's "
+                   "for a paper scenario).")
+@click.option("--force", is_flag=True, help="Replace earlier outputs of the same scenario in --out.")
 @_bad_input
-def run(scenario, out, t_final, dt, overrides):
-    """Simulate SCENARIO (a shipped name or a TOML file) and write its CSV and figure. A sample
-    period too long for the run (fewer than 100 samples over it, or 20 per period of the reference)
-    is warned about on stderr."""
-    from .check import sampling_warning
-    from .config import build, load_scenario
-    from .metrics import paper_metrics
-    from .reproduce import write_run
-    from .runner import run_scenario
-    from .simulation.driver import default_record_dt, run_settings
+def run(scenario, out, t_final, dt, overrides, figure, force):
+    """Simulate SCENARIO (a shipped name or a TOML file) and write its CSV, figure, resolved scenario
+    and manifest. Before it starts it says which tables came from a base of another plant kind,
+    and warns of a sample period too long for the run, a zeta interval on which N(zeta) has one
+    sign, or a singular G(x0); after it, whether the control chatters. Every figure it prints
+    comes from every sample."""
+    from .metrics import chattering_line, paper_metrics
+    from .run_folder import run_to_folder
 
-    if t_final is not None and not t_final > 0:
-        raise ConfigError(f"--t-final must be > 0, got {t_final}")
-    if dt is not None and not dt > 0:
-        raise ConfigError(f"--dt must be > 0, got {dt}")
-    spec = load_scenario(scenario, overrides)
-    sim = spec.simulation
-    t_final, dt = sim.t_final if t_final is None else t_final, sim.dt if dt is None else dt
-    record_dt = default_record_dt(dt, sim.record_dt)
-    run_settings(t_final, dt, record_dt=record_dt)  # bad settings fail before the warning
-    warning = sampling_warning(build(spec)[0].reference, t_final, dt)
-    if warning is not None:
-        click.echo(f"fuzzadapt: warning: {warning}", err=True)
-    result = run_scenario(spec, t_final=t_final, dt=dt, record_dt=record_dt, window=(min(5.0, 0.5 * t_final), t_final),
-                          control_from=0.5)
-    write_run(spec, result, out)
-    t_end = float(result.t[-1]) if result.t.size else 0.0
+    outcome = run_to_folder(scenario, out, t_final=t_final, dt=dt, overrides=overrides, figure=figure, force=force,
+                            say=lambda kind, text: click.echo(f"fuzzadapt: {kind}: {text}", err=True))
+    spec, result = outcome.scenario, outcome.result
     m = paper_metrics(result)
     summary = f"{spec.name}: {result.message}"
-    if t_end > 0.5:
+    if result.t.size and result.t[-1] > m["window"][0]:
         summary += (f"; max|e| over [{m['window'][0]:g}, end] = {_short(m['max_e'])}, "
-                    f"max|v| over [{m['control_from']:g}, end] = {_short(m['max_v'])}")
+                    f"max|v| over [{m['control_from']:g}, end] = {_short(m['max_v'])} (every sample)")
     click.echo(summary)
-    click.echo(f"wrote {out / (spec.name + '.csv')} and {out / (spec.name + '.png')}")
+    line = chattering_line(result, m["chattering"])
+    if line is not None:
+        click.echo(line)
+    click.echo(f"wrote {', '.join(str(p) for p in outcome.files)}")
     if not result.success:
         sys.exit(1)
+
+
+@cli.command()
+@click.argument("scenario")
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="Change one scenario value, as for `run`.")
+@_bad_input
+def show(scenario, overrides):
+    """Print SCENARIO resolved (its base chain merged, the --set overrides applied), each value
+    with the file and line, or the --set, it comes from."""
+    from .config import parse_scenario
+    from .config.base import resolved_data
+    from .config.origins import show_text
+
+    parse_scenario(*resolved_data(scenario, overrides))  # a scenario that does not validate is refused
+    click.echo(show_text(scenario, overrides))
 
 
 @cli.command("check")
@@ -114,16 +121,18 @@ def check(scenario, samples, run_seconds, as_json, overrides):
 @cli.command()
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("results"), show_default=True)
 @click.option("--only", "only", multiple=True, help="Reproduce only this scenario (repeatable).")
+@click.option("--force", is_flag=True, help="Replace the earlier outputs of a reproduction in --out.")
 @_bad_input
-def reproduce(out, only):
-    """Every paper scenario: CSVs, the paper's figures, metrics.json and report.md."""
+def reproduce(out, only, force):
+    """Every paper scenario: CSVs, the paper's figures, resolved scenarios, metrics.json, report.md
+    and manifest.json."""
     from .reproduce import check_selection, reproduce as run_reproduction
 
     try:
         names = check_selection(only)
     except ConfigError as exc:
         raise ConfigError(str(exc).replace("`only`", "--only")) from None
-    metrics = run_reproduction(out, names, log=lambda text: click.echo(text, err=True))
+    metrics = run_reproduction(out, names, log=lambda text: click.echo(text, err=True), force=force)
     for name in names:
         m = metrics[name]
         click.echo(f"{name:16s} success={m['success']} max|e|={_short(m['max_e'])} max|e'|={_short(m['max_edot'])} "

@@ -1,7 +1,10 @@
 """Figures in the layout of the paper's Figs. 1-4 (only this module and report/cli import matplotlib).
 
 (a) e1 dotted and e1' solid; (b) e2 and e2'; (c) v1 dotted and v2 solid over [0, 10];
-(d) the same over [0.5, 10].
+(d) the same over [0.5, 10]. The controls are drawn as the record shows them at every sample: the
+mean over each record interval as the line, the min-max over the interval's samples as a band
+(a control that switches from sample to sample shows as a wide band, not as the value one sample
+caught). :func:`run_figure` is the figure an engineer reads for any scenario.
 
 Text that comes from a file (a scenario's title, varied paths and values) is drawn as plain text,
 never parsed as mathtext (``$x^$`` would be an error after the CSV was written), and a title is cut
@@ -16,7 +19,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from .io import atomic_write  # noqa: E402
 
-__all__ = ["paper_figure", "outcome_map", "save_figure", "sweep_map", "sweep_scatter", "sweep_histogram",
+__all__ = ["paper_figure", "run_figure", "outcome_map", "save_figure", "sweep_map", "sweep_scatter", "sweep_histogram",
            "tune_history", "TITLE_CHARS"]
 
 #: The longest title drawn (characters); a longer one is cut with "...".
@@ -53,7 +56,7 @@ def paper_figure(result, title="", zoom_from=0.5):
     for ax, start, tag in ((axes[1][0], t[0] if t.size else 0.0, "c"), (axes[1][1], zoom_from, "d")):
         mask = result.window(start)
         for i in range(result.p):
-            ax.plot(t[mask], result.v[mask, i], styles[i % 4], lw=1.0, label=f"$v_{i + 1}$")
+            _band(ax, t[mask], result, "v", i, mask, styles[i % 4], f"$v_{i + 1}$", f"C{i}")
         span = f"t in [{start:g}, {t[-1]:g}]" if t.size else ""
         ax.set_title(f"({tag}) control inputs, {span}")
         ax.set_xlabel("t [s]")
@@ -61,6 +64,80 @@ def paper_figure(result, title="", zoom_from=0.5):
         ax.grid(alpha=0.3)
     status = "" if result.success else f"  [{result.message}]"
     fig.suptitle(_plain(title) + _plain(status), **PLAIN)
+    return fig
+
+
+def _band(ax, t, result, name, i, mask, style, label, color):
+    """The mean of signal ``name`` (v or u) over each record interval as a line, and its min-max
+    over every sample of the interval as a band; the record's own value where there are no bands."""
+    sig = result.signals
+    if f"{name}_mean" not in sig:
+        ax.plot(t, getattr(result, name)[mask, i], style, lw=1.0, color=color, label=label)
+        return
+    # not antialiased: a band that changes from one interval to the next would draw as faint stripes
+    ax.fill_between(t, sig[f"{name}_min"][mask, i], sig[f"{name}_max"][mask, i], color=color, alpha=0.3, lw=0,
+                    step="post", antialiased=False, label=f"{label}: min-max of every sample")
+    ax.plot(t, sig[f"{name}_mean"][mask, i], style, lw=1.0, color=color, label=f"{label}: mean per interval")
+
+
+def _unit(units, key, i=None):
+    """`` [unit]`` for an axis label, from the scenario's ``[units]`` (empty where none is given)."""
+    if units is None:
+        return ""
+    value = getattr(units, key)
+    if i is not None:
+        value = None if value is None or i >= len(value) else value[i]
+    return f" [{_plain(value, 20)}]" if value else ""
+
+
+def run_figure(result, scenario):
+    """The figure an engineer reads: per output (a row), y and y_d; |e| on a log axis (the
+    largest over each record interval); v commanded and u delivered (after the actuator) as the
+    mean line with the min-max band over every sample; and, for a controller with a Nussbaum gain,
+    zeta and N(zeta) in a last row. Units from the scenario's ``[units]``; legends outside the data."""
+    import numpy as np
+
+    from .tracking import offsets
+
+    p, t = result.p, result.t
+    units = getattr(scenario, "units", None)
+    time = f"t{_unit(units, 'time') or ' [s]'}"
+    nussbaum = result.zeta is not None
+    rows = p + (1 if nussbaum else 0)
+    fig, axes = plt.subplots(rows, 3, figsize=(15, 2.8 * rows + 0.8), squeeze=False, constrained_layout=True)
+    every = np.ones(t.size, dtype=bool)
+    for i, state in enumerate(offsets(result.relative_degrees)):
+        ax = axes[i][0]
+        ax.plot(t, result.y[:, i], color="C0", lw=1.2, label=f"y{i + 1}")
+        ax.plot(t, result.yd[:, i], "--", color="k", lw=1.0, label=f"y{i + 1}, desired")
+        ax.set_ylabel(f"output {i + 1}{_unit(units, 'states', state)}")
+        ax = axes[i][1]
+        sig = result.signals
+        worst = (np.maximum(np.abs(sig["e_min"][:, i]), np.abs(sig["e_max"][:, i])) if "e_min" in sig
+                 else np.abs(result.e[:, i]))
+        ax.semilogy(t, np.where(worst > 0, worst, np.nan), color="C3", lw=1.0, label=f"|e{i + 1}| (max per interval)")
+        ax.set_ylabel(f"|e{i + 1}|{_unit(units, 'states', state)}")
+        ax = axes[i][2]
+        _band(ax, t, result, "u", i, every, "-", f"u{i + 1} delivered", "C2")
+        _band(ax, t, result, "v", i, every, "-", f"v{i + 1} commanded", "C0")
+        ax.set_ylabel(f"input {i + 1}{_unit(units, 'inputs', i)}")
+    if nussbaum:
+        ax = axes[p][0]
+        ax.plot(t, result.zeta, color="C4", lw=1.2, label="zeta")
+        ax.set_ylabel("zeta")
+        ax = axes[p][1]
+        ax.plot(t, result.N, color="C5", lw=1.2, label="N(zeta)")
+        ax.set_ylabel("N(zeta)")
+        axes[p][2].axis("off")
+    for row in axes:
+        for ax in row:
+            if not ax.axison:
+                continue
+            ax.set_xlabel(time)
+            ax.grid(alpha=0.3)
+            ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, borderaxespad=0)
+    status = "" if result.success else f"  [{result.message}]"
+    fig.suptitle(_plain(scenario.title or scenario.name) + _plain(status), **PLAIN)
     return fig
 
 

@@ -98,7 +98,13 @@ def now():
 def refuse_overwrite(paths, force):
     """A :class:`ConfigError` naming ``--force`` when one of ``paths`` exists and ``force`` is
     not given: earlier outputs are never replaced silently."""
-    existing = [Path(p) for p in paths if Path(p).exists()]
+    existing = []
+    for p in map(Path, paths):
+        try:
+            if p.exists():
+                existing.append(p)
+        except (OSError, ValueError) as exc:  # a name too long, a NUL: nothing can be written there
+            raise ConfigError(f"cannot write `{p}`: {getattr(exc, 'strerror', None) or exc}") from None
     if existing and not force:
         shown = ", ".join(str(p) for p in existing[:3]) + (" ..." if len(existing) > 3 else "")
         raise ConfigError(f"{shown} already exist{'s' if len(existing) == 1 else ''}: pass --force to replace "

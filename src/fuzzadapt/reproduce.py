@@ -1,14 +1,19 @@
 """The reproduction of the paper's Figs. 1-4: every paper scenario run as shipped, its CSV and
 figure, ``metrics.json`` and ``report.md`` (what ``fuzzadapt reproduce`` and ``make demo`` do)."""
 
+import time
 from pathlib import Path
 
 import numpy as np
 
 from .config import build, load_scenario, scenario_names
+from .config.base import resolved_data
 from .errors import ConfigError
+from .io import write_json
+from .provenance import MANIFEST, manifest, now, refuse_overwrite
 
-__all__ = ["paper_scenarios", "check_selection", "control_directions", "write_run", "reproduce"]
+__all__ = ["paper_scenarios", "check_selection", "control_directions", "run_outputs", "write_run", "reproduce",
+           "FIGURES"]
 
 
 def paper_scenarios():
@@ -46,23 +51,44 @@ def control_directions(names, samples=1000, seed=0, box=2.0):
     return rows
 
 
-def write_run(scenario, result, out):
-    """``out/<name>.csv`` and ``out/<name>.png`` (the paper's figure layout) of one run; a name
-    that is no plain file name (``..``, 300 characters) is a ConfigError before anything is written."""
-    from .config.base import check_name
-    from .plotting import paper_figure, save_figure
+FIGURES = ("auto", "paper", "engineer")
 
-    check_name(scenario, scenario.source or scenario.name)
+
+def run_outputs(scenario, out):
+    """The files :func:`write_run` writes for ``scenario`` in ``out``: CSV, figure, resolved scenario
+    (``fuzzadapt run`` adds ``<name>.manifest.json``; a reproduction, one ``manifest.json``)."""
     out = Path(out)
-    result.to_csv(out / f"{scenario.name}.csv")
-    save_figure(paper_figure(result, scenario.title or scenario.name), out / f"{scenario.name}.png")
+    return [out / f"{scenario.name}.csv", out / f"{scenario.name}.png", out / f"{scenario.name}.resolved.toml"]
 
 
-def reproduce(out="results", only=(), log=None):
+def write_run(scenario, result, out, resolved, figure="auto"):
+    """``out/<name>.csv``, ``out/<name>.png`` and ``out/<name>.resolved.toml`` (the scenario as run:
+    ``resolved`` the ``(tables, label)`` of :func:`~fuzzadapt.config.base.resolved_data`) of one
+    run; returns their paths. ``figure``: ``"paper"`` (the paper's layout), ``"engineer"``
+    (:func:`~fuzzadapt.plotting.run_figure`), or ``"auto"``: the paper's for a paper scenario."""
+    from .io import write_text
+    from .plotting import paper_figure, run_figure, save_figure
+    from .provenance import resolved_toml
+
+    if figure not in FIGURES:
+        raise ConfigError(f"--figure: expected one of {', '.join(FIGURES)}, got {figure!r}")
+    text = resolved_toml(*resolved)  # before anything is written: a value TOML cannot hold is refused
+    csv, png, toml = run_outputs(scenario, out)
+    result.to_csv(csv)
+    paper = figure == "paper" or (figure == "auto" and scenario.paper)
+    fig = paper_figure(result, scenario.title or scenario.name) if paper else run_figure(result, scenario)
+    save_figure(fig, png)
+    write_text(toml, text)
+    return [csv, png, toml]
+
+
+def reproduce(out="results", only=(), log=None, force=False):
     """Run the paper scenarios (``only`` a subset) into ``out``; returns ``metrics`` as written to
-    ``out/metrics.json`` (one entry per scenario, and ``delay_sensitivity`` when Example 2 ran).
+    ``out/metrics.json`` (one entry per scenario, and ``delay_sensitivity`` when Example 2 ran),
+    with each run's CSV, figure and resolved scenario and the folder's ``manifest.json``.
 
-    ``log(text)`` receives progress lines. A bad ``only`` raises before anything is written.
+    ``log(text)`` receives progress lines. A bad ``only``, or earlier outputs in ``out`` without
+    ``force``, raise before anything is written.
     """
     from .claims import CLAIMS
     from .report import direction_section, reproduction_metrics, sensitivity_section, write_metrics, write_report
@@ -72,12 +98,15 @@ def reproduce(out="results", only=(), log=None):
     names = check_selection(only)
     specs = {n: load_scenario(n) for n in names}
     out = Path(out)
+    written = [p for n in names for p in run_outputs(specs[n], out)] + [out / "metrics.json", out / "report.md"]
+    refuse_overwrite(written + [out / MANIFEST], force)
+    started, clock = now(), time.perf_counter()
     runs = {}
     for name, spec in specs.items():
         log(f"running {name} ...")
         claim = CLAIMS[name]
         result = run_scenario(spec, window=(claim.settle, spec.simulation.t_final), control_from=claim.control_from)
-        write_run(spec, result, out)
+        write_run(spec, result, out, resolved_data(name), figure="paper")
         runs[name] = (spec, result)
     metrics = reproduction_metrics(runs)
     shipped = scenario_names()
@@ -93,4 +122,5 @@ def reproduce(out="results", only=(), log=None):
         sections.append(sensitivity_section(rows))
     write_metrics(metrics, out / "metrics.json")
     write_report({k: v for k, v in metrics.items() if k != "delay_sensitivity"}, out / "report.md", sections)
+    write_json(out / MANIFEST, manifest(written, started=started, wall_s=time.perf_counter() - clock), indent=2)
     return metrics

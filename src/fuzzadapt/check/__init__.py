@@ -46,6 +46,11 @@ The checks, in the order they are reported (each a :class:`CheckResult`):
     "WARN" when dt leaves fewer than 100 samples over the horizon or fewer than 20 per shortest
     period of the reference (:mod:`.sampling` defines the thresholds; ``fuzzadapt run`` prints the
     same warning), "PASS" otherwise. Advisory: it never fails.
+``nussbaum-range`` (Section 2.3)
+    For a controller with a Nussbaum gain: "WARN" when N(zeta) has one sign only on the zeta
+    interval the projection ``zeta_limit`` and the divergence bound allow, or on ``[zeta0, L]``
+    where zeta lives while the robust terms dominate (:mod:`.nussbaum_range`; ``fuzzadapt run``
+    prints the same warning), "PASS" with N's range, "N/A" without a Nussbaum gain. Advisory.
 
 What a check needs of the controller it reads from the controller's protocol
 (:class:`~fuzzadapt.protocols.Controller`): ``family`` (which assumptions are numbered 3 or 5, and
@@ -62,7 +67,8 @@ Verdicts: ``PASS``, ``FAIL``, ``N/A`` (does not apply; never a failure), ``WARN`
 
 The modules, by job: :mod:`.results` (the result, the verdicts, text and JSON), :mod:`.domain`
 (the fuzzy domain and its samples), :mod:`.assumptions` (the checks of the plant, the actuator,
-the reference and the delays), :mod:`.coverage`, :mod:`.sampling`, :mod:`.command` (all checks
+the reference and the delays), :mod:`.coverage`, :mod:`.sampling`, :mod:`.nussbaum_range` (N's
+signs on the zeta interval), :mod:`.command` (all checks
 of a loop or a scenario, and the command).
 """
 
@@ -72,6 +78,7 @@ from .command import DEFAULT_RUN_SECONDS, DEFAULT_SAMPLES, MAX_SAMPLES, check_co
 from .coverage import check_coverage
 from .domain import DEFAULT_BOX, sample_states, state_domain
 from .results import FAIL, NA, PASS, WARN, CheckResult, failures, format_text, summary, to_json
+from .nussbaum_range import check_nussbaum_range, nussbaum_range, nussbaum_warning
 from .sampling import MIN_SAMPLES, MIN_SAMPLES_PER_PERIOD, check_sampling, sampling_warning, shortest_period
 
 __all__ = ["CheckResult", "check_loop", "check_scenario", "check_command", "format_text", "to_json", "summary",
@@ -79,4 +86,4 @@ __all__ = ["CheckResult", "check_loop", "check_scenario", "check_command", "form
            "check_highest_derivative", "check_equal_slopes", "check_delays_assumption", "check_coverage",
            "check_sampling", "sampling_warning", "shortest_period", "PASS", "FAIL", "NA", "WARN",
            "DEFAULT_SAMPLES", "DEFAULT_RUN_SECONDS", "MAX_SAMPLES", "DERIVATIVE_TOL", "SLOPE_RTOL", "DEFAULT_BOX",
-           "MIN_SAMPLES", "MIN_SAMPLES_PER_PERIOD"]
+           "MIN_SAMPLES", "MIN_SAMPLES_PER_PERIOD", "check_nussbaum_range", "nussbaum_range", "nussbaum_warning"]

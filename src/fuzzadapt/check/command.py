@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from ..config import Scenario, build, load_scenario
+from ..config.origins import inherited_tables
 from ..delays import time_grid
 from ..errors import ConfigError
 from ..simulation.driver import steps_of
@@ -14,6 +15,7 @@ from .assumptions import (check_decomposition, check_delays_assumption, check_eq
 from .coverage import check_coverage
 from .domain import sample_states, state_domain
 from .results import failures, format_text, nums, to_json
+from .nussbaum_range import check_nussbaum_range
 from .sampling import check_sampling
 
 __all__ = ["DEFAULT_SAMPLES", "DEFAULT_RUN_SECONDS", "MAX_SAMPLES", "check_loop", "check_scenario", "check_command"]
@@ -84,6 +86,7 @@ def check_loop(loop, x0, t_final, dt, *, samples=DEFAULT_SAMPLES, run_seconds=DE
         check_delays_assumption(loop.delay, ts),
         check_coverage(loop, x0, dt, run_seconds),
         check_sampling(loop.reference, t_final, dt),
+        check_nussbaum_range(controller),
     ]
 
 
@@ -107,6 +110,9 @@ def check_command(scenario, samples=DEFAULT_SAMPLES, run_seconds=DEFAULT_RUN_SEC
     sim = spec.simulation
     _validate(samples, run_seconds, sim.dt, sim.t_final)
     loop, x0 = build(spec)
+    inherited = inherited_tables(str(scenario)) if not isinstance(scenario, Scenario) else None
+    if inherited is not None and not as_json:
+        echo(f"note: {', '.join(inherited[1])} from {inherited[0]} (a scenario of another plant kind)")
     results = check_loop(loop, x0, sim.t_final, sim.dt, samples=samples, run_seconds=run_seconds)
     echo(to_json(results) if as_json else format_text(results, title=f"{spec.name}: {len(results)} checks "
                                                                        f"({samples} states, {run_seconds:g} s run)"))

@@ -21,8 +21,8 @@ from pathlib import Path
 from ..errors import ConfigError, limit
 from .scenario import parse_scenario, schema_allows
 
-__all__ = ["scenario_names", "scenario_data", "merge_tables", "load_scenario", "read_toml", "check_nesting",
-           "check_name"]
+__all__ = ["scenario_names", "scenario_data", "resolved_data", "base_chain", "merge_chain", "merge_tables", "load_scenario", "read_toml",
+           "check_nesting"]
 
 # a shipped scenario's (or spec's) name: a plain file-name stem, looked up in the package only
 _SHIPPED = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")
@@ -192,10 +192,17 @@ def _identity(source):
         return os.path.abspath(source)
 
 
-def _resolve(source, seen=(), read=None):
-    data, label = read_toml(source) if read is None else read
-    seen = seen + (_identity(source),)
-    if "base" in data:
+def base_chain(source):
+    """``[(label, tables), ...]``: the file ``source`` and each file of its ``base`` chain, from the
+    file itself to the deepest base, each with its ``base`` key removed (a loop, a chain longer
+    than ``FUZZADAPT_MAX_BASE_CHAIN`` or a base that cannot be read is a :class:`ConfigError`)."""
+    chain, seen, read = [], (), None
+    while True:
+        data, label = read_toml(source) if read is None else read
+        seen = seen + (_identity(source),)
+        chain.append((label, data))
+        if "base" not in data:
+            return chain
         base = data.pop("base")
         if not isinstance(base, str):
             raise ConfigError(f"{label}: `base` must be the name or path of a scenario")
@@ -211,10 +218,22 @@ def _resolve(source, seen=(), read=None):
             read = read_toml(base)
         except ConfigError as exc:
             raise ConfigError(f"{label}: `base`: {exc}") from None
-        base_data, _ = _resolve(base, seen, read)
-        base_data.pop("paper", None)
-        data = merge_tables(base_data, data)
-    return data, label
+        source = base
+
+
+def merge_chain(chain):
+    """The tables of a :func:`base_chain` merged, the deepest base first; a base's ``paper`` flag
+    is its own, not inherited."""
+    data = dict(chain[-1][1])
+    for _, upper in reversed(chain[:-1]):
+        data.pop("paper", None)
+        data = merge_tables(data, upper)
+    return data
+
+
+def _resolve(source):
+    chain = base_chain(source)
+    return merge_chain(chain), chain[0][0]
 
 
 def scenario_data(source):
@@ -224,27 +243,11 @@ def scenario_data(source):
 
 
 #: the longest scenario name: the stem of ``<name>.csv`` (a file name has at most 255 bytes)
-MAX_NAME = 200
-
-
-def check_name(scenario, label):
-    """The scenario's name is the stem of the files ``run`` writes: not hidden, not ``.``/``..``, at
-    most :data:`MAX_NAME` characters."""
-    name = scenario.name
-    if name.startswith(".") or len(name) > MAX_NAME:
-        shown = repr(name) if len(name) <= 40 else f"{name[:40]!r}... ({len(name)} characters)"
-        raise ConfigError(f"{label}: name: must be a plain file name (letters, digits, `_`, `-`, `.`, not "
-                          f"starting with `.`, at most {MAX_NAME} characters), got {shown}")
-    return scenario
-
-
-def load_scenario(source, overrides=()):
-    """Load a shipped scenario by name, or a TOML file by path.
-
-    ``overrides``: ``"KEY=VALUE"`` texts (the path syntax of :mod:`.paths`, the value a TOML
-    value), applied to the merged tables before validation, as ``fuzzadapt run --set`` does. A key
-    the file leaves out may be set where the schema has it (:func:`~.scenario.schema_allows`).
-    """
+def resolved_data(source, overrides=()):
+    """``(tables, label)``: a scenario's raw tables with its ``base`` chain merged and the ``--set``
+    ``overrides`` (``"KEY=VALUE"`` texts) applied, not yet validated: what :func:`load_scenario`
+    validates, and what an output folder keeps as the resolved scenario
+    (:func:`fuzzadapt.provenance.resolved_toml`)."""
     data, label = scenario_data(source)
     if overrides:
         from .paths import apply_assignments
@@ -260,4 +263,14 @@ def load_scenario(source, overrides=()):
         except ValueError as exc:  # what tomllib raises besides its decode error (4300-digit integers)
             raise ConfigError(f"{label}: --set: not a valid TOML value ({exc})") from None
         check_nesting(data, f"{label}: --set")
-    return check_name(parse_scenario(data, label), label)
+    return data, label
+
+
+def load_scenario(source, overrides=()):
+    """Load a shipped scenario by name, or a TOML file by path.
+
+    ``overrides``: ``"KEY=VALUE"`` texts (the path syntax of :mod:`.paths`, the value a TOML
+    value), applied to the merged tables before validation, as ``fuzzadapt run --set`` does. A key
+    the file leaves out may be set where the schema has it (:func:`~.scenario.schema_allows`).
+    """
+    return parse_scenario(*resolved_data(source, overrides))

@@ -1,13 +1,17 @@
 """The whole scenario file as one validated, frozen model (errors worded by :mod:`.validation`)."""
 
-from pydantic import Field
+import re
+
+from pydantic import Field, field_validator
 
 from ..errors import ConfigError
 from . import registry
-from .schema import ConditionsSpec, Model, Simulation, SinusoidReference
+from .schema import ConditionsSpec, Model, Simulation, SinusoidReference, UnitsSpec
 from .validation import table_keys, validate
 
-__all__ = ["Scenario", "parse_scenario", "schema_allows"]
+__all__ = ["Scenario", "parse_scenario", "schema_allows", "MAX_NAME"]
+
+MAX_NAME = 200  # characters of a scenario name (the stem of the files a run writes)
 
 
 class Scenario(Model):
@@ -15,7 +19,7 @@ class Scenario(Model):
     plants, the delays and the initial function. Each section's ``kind`` picks its model
     (:mod:`.registry`)."""
 
-    name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
+    name: str
     title: str = ""
     figure: int | None = None
     paper: bool = False
@@ -27,7 +31,19 @@ class Scenario(Model):
     history: registry.union(registry.HISTORIES) | None = None
     controller: registry.union(registry.CONTROLLERS)
     conditions: ConditionsSpec | None = None
+    units: UnitsSpec = UnitsSpec()
     source: str = Field("", exclude=True, description="where it was read from, for messages")
+
+    @field_validator("name")
+    @classmethod
+    def _plain_file_name(cls, name):
+        """The name is the stem of the files ``run`` writes: letters, digits, ``_``, ``-``, ``.``,
+        not starting with ``.`` (no hidden files, no ``.`` or ``..``), at most :data:`MAX_NAME`."""
+        if not re.fullmatch(r"[A-Za-z0-9_-][A-Za-z0-9_.-]*", name) or len(name) > MAX_NAME:
+            shown = repr(name) if len(name) <= 40 else f"{name[:40]!r}... ({len(name)} characters)"
+            raise ValueError(f"must be a plain file name (letters, digits, `_`, `-`, `.`, not starting with `.`, "
+                             f"at most {MAX_NAME} characters), got {shown}")
+        return name
 
 
 def _model_in(annotation):

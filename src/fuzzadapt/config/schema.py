@@ -184,6 +184,18 @@ class ConditionsSpec(Model):
     compute_delay: Annotated[Literal[0, 1], BeforeValidator(_exactly(0, 1))] = 0
 
 
+# --- units (optional, for figures) ----------------------------------------------------------------
+
+class UnitsSpec(Model):
+    """``[units]``: the units figures write on their axes: ``time`` (default s), ``states`` (one
+    per state, in the order of x; an output y_i takes its first state's), ``inputs`` (one per
+    input v_i, u_i)."""
+
+    time: str = "s"
+    states: list[str] | None = None
+    inputs: list[str] | None = None
+
+
 # --- controllers ---------------------------------------------------------------------------------
 
 class Fuzzy(Model):

@@ -118,11 +118,14 @@ def _message(err, model):
     return err["msg"].removeprefix("Value error, ")
 
 
+MAX_SHOWN = 10  # problems named in one message; the rest are counted
+
+
 def format_errors(label, exc, model, tags=frozenset()):
     """One line for a :class:`~pydantic.ValidationError` of ``model``: ``label: key: problem; ...``.
     ``tags``: location parts that are not keys (the kinds pydantic names when it picks a model
     of a union)."""
-    parts, unknown = [], set()
+    parts, seen, unknown = [], set(), set()
     for err in exc.errors():
         loc = _location(err["loc"], set(tags) | _FLOATS)
         if loc in unknown:
@@ -131,9 +134,11 @@ def format_errors(label, exc, model, tags=frozenset()):
         if msg.startswith("unknown key"):
             unknown.add(loc)
         text = f"{loc}: {msg}" if loc else msg
-        if text not in parts:
+        if text not in seen:
+            seen.add(text)
             parts.append(text)
-    return f"{label}: " + "; ".join(parts)
+    shown = parts[:MAX_SHOWN] + ([f"and {len(parts) - MAX_SHOWN} more"] if len(parts) > MAX_SHOWN else [])
+    return f"{label}: " + "; ".join(shown)
 
 
 def validate(model, data, label, tags=frozenset()):

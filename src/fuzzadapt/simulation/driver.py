@@ -101,11 +101,19 @@ def initial_carry(system, x0, t0, dt, t_final):
 
 def history_rows(system, t0, dt, t_final):
     """The rows of a delayed plant's history buffer, its delays checked (Assumption 8) and its
-    length against the limit, before anything is allocated."""
+    length against the limit, before anything is allocated; a warning about the delays is given
+    only once the length passes (a refused run says one line)."""
+    import warnings
+
     from ..delays import check_delays
 
-    tau_max = check_delays(system.delay, t0, t_final, dt)
-    return history.history_size(tau_max, dt, system.plant.n_states)
+    with warnings.catch_warnings(record=True) as caught:  # said only if the history can be had
+        warnings.simplefilter("always")
+        tau_max = check_delays(system.delay, t0, t_final, dt)
+    rows = history.history_size(tau_max, dt, system.plant.n_states)
+    for w in caught:
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    return rows
 
 
 def check_run(system, t_final, dt, t0=0.0, record_dt=None):

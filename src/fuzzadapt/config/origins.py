@@ -1,0 +1,143 @@
+"""Where each value of a resolved scenario comes from: the file and line that set it, a base of
+the ``base`` chain, or a ``--set`` override (what ``fuzzadapt show`` prints), and which whole
+tables a file takes from a base of another plant kind (what ``run`` and ``check`` say).
+
+A value's origin is the first of the ``--set`` overrides, the file itself and its bases (in that
+order) that holds its path: that is the one the merge of :func:`~.base.merge_tables` keeps. Lines
+are found by reading the file's text for the key under its table header (``[table]``,
+``[[table]]``, dotted keys); a key the reader cannot place (inside an inline table, say) is given
+its file alone.
+"""
+
+import json
+import re
+
+from ..errors import ConfigError
+from .base import base_chain, merge_chain, resolved_data
+from .paths import format_path, parse_path
+
+__all__ = ["origins", "inherited_tables", "show_text", "SECTIONS"]
+
+# the scenario's tables, in the order a file writes them
+SECTIONS = ("simulation", "plant", "actuator", "reference", "delay", "history", "controller", "conditions", "units")
+
+_HEADER = re.compile(r"^\s*\[\[?\s*([^\]]+?)\s*\]\]?\s*(#.*)?$")
+_KEY = re.compile(r'^\s*((?:"[^"]*"|\'[^\']*\'|[A-Za-z0-9_-]+)(?:\s*\.\s*(?:"[^"]*"|\'[^\']*\'|[A-Za-z0-9_-]+))*)\s*=')
+
+
+def _parts(dotted):
+    return tuple(p.strip().strip("\"'") for p in re.findall(r'"[^"]*"|\'[^\']*\'|[^.]+', dotted))
+
+
+def _key_lines(text):
+    """``{key path: line}`` of the keys a TOML text sets (first occurrence)."""
+    lines, table = {}, ()
+    for number, line in enumerate(text.splitlines(), start=1):
+        header = _HEADER.match(line)
+        if header:
+            table = _parts(header.group(1))
+            lines.setdefault(table, number)
+            continue
+        key = _KEY.match(line)
+        if key:
+            lines.setdefault(table + _parts(key.group(1)), number)
+    return lines
+
+
+def _leaves(data, prefix=()):
+    """``(path, value)`` of every value that is not a table (a list is one value)."""
+    for key, value in data.items():
+        if isinstance(value, dict):
+            yield from _leaves(value, prefix + (key,))
+        else:
+            yield prefix + (key,), value
+
+
+def _holds(data, path):
+    for part in path:
+        if not isinstance(data, dict) or part not in data:
+            return False
+        data = data[part]
+    return True
+
+
+def _text_of(label):
+    """The text of a file of the chain (a shipped scenario's label is ``name.toml``)."""
+    from .base import _scenario_dir
+
+    shipped = _scenario_dir() / label
+    try:
+        return shipped.read_text() if shipped.is_file() else open(label, encoding="utf-8").read()
+    except (OSError, UnicodeDecodeError):
+        return ""
+
+
+def origins(source, overrides=()):
+    """``(tables, label, {path tuple: origin text})`` of the resolved scenario ``source`` with the
+    ``--set`` ``overrides``: ``"file.toml:12"``, ``"file.toml"`` or ``"--set KEY=VALUE"``."""
+    data, label = resolved_data(source, overrides)
+    chain = base_chain(str(source))
+    sets = []
+    for text in overrides:
+        key = text.split("=", 1)[0].strip()
+        try:
+            parts = parse_path(key)
+        except ConfigError:
+            continue
+        names = []
+        for part in parts:  # an indexed path sets the list it indexes
+            if not isinstance(part, str):
+                break
+            names.append(part)
+        sets.append((tuple(names), f"--set {text}"))
+    lines = {file_label: _key_lines(_text_of(file_label)) for file_label, _ in chain}
+    found = {}
+    for path, _ in _leaves(data):
+        origin = next((o for p, o in reversed(sets) if path[:len(p)] == p), None)
+        if origin is None:
+            for file_label, tables in chain:
+                if _holds(tables, path):
+                    line = lines[file_label].get(path)
+                    origin = f"{file_label}:{line}" if line else file_label
+                    break
+        found[path] = origin or "?"
+    return data, label, found
+
+
+def inherited_tables(source):
+    """``(base label, [table, ...])``: the tables a file takes whole from its first base when that
+    base is a scenario of another plant kind (its plant replaced, its actuator, reference,
+    controller, ... kept), or None."""
+    chain = base_chain(str(source))
+    if len(chain) < 2:
+        return None
+    (_, own), (base_label, _) = chain[0], chain[1]
+    base_data = merge_chain(chain[1:])
+    mine, theirs = own.get("plant"), base_data.get("plant")
+    if not (isinstance(mine, dict) and isinstance(theirs, dict) and "kind" in mine
+            and mine.get("kind") != theirs.get("kind")):
+        return None
+    kept = [name for name in SECTIONS if name in base_data and name not in own]
+    return (base_label.removesuffix(".toml"), kept) if kept else None
+
+
+def show_text(source, overrides=()):
+    """The resolved scenario as ``path = value  # origin`` lines, grouped by table."""
+    data, label, found = origins(source, overrides)
+    out = [f"# {label}, resolved: each value with the file and line (or --set) it comes from"]
+    for path, value in _leaves(data):
+        out.append(f"{format_path(path)} = {_inline(value)}  # {found[path]}")
+    return "\n".join(out)
+
+
+def _inline(value):
+    """A value as one line of TOML (tables inline)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k} = {_inline(v)}" for k, v in value.items()) + "}"
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_inline(v) for v in value) + "]"
+    return repr(value)
