@@ -19,7 +19,7 @@ pytestmark = pytest.mark.slow
 
 @functools.cache
 def shipped(name, dt=None):
-    return run_scenario(name, dt=dt, record_dt=1e-3)
+    return run_scenario(name, dt=dt, record_dt=1e-3, window=(5.0, 10.0), control_from=0.5)
 
 
 @pytest.mark.parametrize("name", sorted(CLAIMS))
@@ -30,9 +30,10 @@ def test_paper_claims(name):
     assert r.t[0] == 0.0 and r.t[-1] == pytest.approx(10.0)
     assert np.allclose(np.abs(r.e[0]), claim.e0, atol=1e-12)
     edot = np.stack([r.error_derivative(i, 1) for i in range(2)], axis=1)
-    assert np.all(max_abs(r, r.e, claim.settle, 10.0) <= claim.max_e)
+    assert (claim.settle, claim.control_from) == (5.0, 0.5)  # the windows of shipped()
+    assert np.all(r.metrics["max_e"] <= claim.max_e)  # every sample, not the record
     assert np.all(max_abs(r, edot, claim.settle, 10.0) <= claim.max_edot)
-    assert np.all(max_abs(r, r.v, claim.control_from, 10.0) <= claim.max_v)
+    assert np.all(r.metrics["max_v"] <= claim.max_v)
 
 
 @pytest.mark.parametrize("name", ["robot-deadzone", "robot-backlash"])
@@ -51,7 +52,9 @@ def test_delay_csv_columns(name, tmp_path):
     r.to_csv(tmp_path / "out.csv")
     header = (tmp_path / "out.csv").read_text().splitlines()[0].split(",")
     assert header[-4:] == ["tau1", "tau2", "k2_1", "k2_2"]
-    assert header[:17] == "t,y1,y2,yd1,yd2,e1,e2,e1_d1,e2_d1,S1,S2,v1,v2,u1,u2,zeta,N".split(",")
+    assert header[:15] == "t,y1,y2,yd1,yd2,e1,e2,e1_d1,e2_d1,S1,S2,v1,v2,u1,u2".split(",")
+    assert header[15:33] == [f"{s}{i}_{stat}" for s in "vue" for stat in ("min", "max", "mean") for i in (1, 2)]
+    assert header[33:35] == ["zeta", "N"]
     data = np.loadtxt(tmp_path / "out.csv", delimiter=",", skiprows=1)
     tau = data[:, header.index("tau1")]
     assert np.allclose(tau, 1 + 0.5 * np.sin(data[:, 0]), atol=1e-9)

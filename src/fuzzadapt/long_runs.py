@@ -41,20 +41,20 @@ def _long_row(job):
     base, direction, name, horizon = job
     import fuzzadapt  # noqa: F401  (float64 in a worker)
     from .config import load_scenario
-    from .metrics import max_abs
     from .runner import run_scenario
 
     spec = load_scenario(name)
     horizon = spec.simulation.t_final if horizon is None else horizon
-    r = run_scenario(spec, t_final=horizon, progress=False)
     last = min(60.0, 0.1 * horizon)
+    # every sample: the in-loop metrics over the closing window, max |v| from 1 s on
+    r = run_scenario(spec, t_final=horizon, progress=False, window=(horizon - last, horizon), control_from=1.0)
     t_end = float(r.t[-1])
     return {
         "scenario": base, "direction": direction, "name": name, "dt": r.dt, "horizon": horizon,
         "bounded": bool(r.success), "message": r.message, "t_end": t_end,
         "window": [horizon - last, horizon],
-        "max_e_last": _finite(float(max_abs(r, r.e, horizon - last).max())) if r.success else None,
-        "max_v": _finite(float(max_abs(r, r.v, 1.0).max())) if t_end > 1.0 else None,
+        "max_e_last": _finite(float(r.metrics["max_e"].max())) if r.success else None,
+        "max_v": _finite(float(r.metrics["max_v"].max())) if t_end > 1.0 else None,
         "zeta_final": _finite(float(r.zeta[-1])) if r.zeta is not None else None,
         "run_s": r.timing["run_s"],
     }
@@ -63,14 +63,13 @@ def _long_row(job):
 def _cost_row(job):
     base, name = job
     import fuzzadapt  # noqa: F401
-    from .metrics import max_abs, total_variation_rate
     from .runner import run_scenario
 
-    r = run_scenario(name, t_final=10.0, progress=False)
-    return {
+    r = run_scenario(name, t_final=10.0, progress=False, window=(5.0, 10.0))
+    return {  # every sample over [5, 10] s, not the 1 kHz record
         "scenario": base, "name": name, "bounded": bool(r.success),
-        "max_e": _finite(float(max_abs(r, r.e, 5.0, 10.0).max())),
-        "chattering": _finite(float(total_variation_rate(r, r.v, 5.0, 10.0).max())),
+        "max_e": _finite(float(r.metrics["max_e"].max())),
+        "chattering": _finite(float(r.metrics["tv"].max())),
     }
 
 

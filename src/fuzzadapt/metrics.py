@@ -1,8 +1,9 @@
-"""Metrics of a run: errors and control over time windows, chattering, adaptive-state summaries."""
+"""The figures a run reports: the paper's panels as numbers (from the in-loop metrics, every sample),
+chattering and how it is said, and :func:`max_abs` of a recorded signal over a window."""
 
 import numpy as np
 
-__all__ = ["max_abs", "rms", "total_variation_rate", "paper_metrics", "chattering", "chattering_line", "CHATTER_RATIO"]
+__all__ = ["max_abs", "paper_metrics", "chattering", "chattering_line", "CHATTER_RATIO"]
 
 #: v_i chatters when its total variation per second over the judging window exceeds this many
 #: times its peak |v_i|: a smooth sinusoid of full amplitude travels 4 f times its amplitude per
@@ -24,22 +25,6 @@ def max_abs(result, signal, t_start=0.0, t_end=np.inf):
     if mask is None:
         return np.full(signal.shape[1:], np.nan)
     return np.abs(signal[mask]).max(axis=0)
-
-
-def rms(result, signal, t_start=0.0, t_end=np.inf):
-    mask = _window(result, t_start, t_end)
-    if mask is None:
-        return np.full(signal.shape[1:], np.nan)
-    return np.sqrt(np.mean(signal[mask] ** 2, axis=0))
-
-
-def total_variation_rate(result, signal, t_start=0.0, t_end=np.inf):
-    """Chattering: total variation of ``signal`` per second over the window (on the record grid)."""
-    mask = _window(result, t_start, t_end)
-    if mask is None or mask.sum() < 2:
-        return np.full(signal.shape[1:], np.nan)
-    s, t = signal[mask], result.t[mask]
-    return np.abs(np.diff(s, axis=0)).sum(axis=0) / (t[-1] - t[0])
 
 
 def paper_metrics(result):

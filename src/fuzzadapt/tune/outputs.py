@@ -3,6 +3,7 @@
 Every file is written atomically, after the tuning and its validation are done."""
 
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -54,7 +55,7 @@ def _comment_of(base_value, prm):
     return f"tuned in [{prm.low:g}, {prm.high:g}]{' (log)' if prm.log else ''}; the base has {toml_value(base_value)}"
 
 
-def tuned_toml(result, base_data):
+def tuned_toml(result, base_data, out="."):
     """The text of ``tuned.toml``: ``base =`` the spec's base, the fixed changes of ``[set]``, the
     tuned values (a vector key gets its value in every channel), each with a comment, and the
     header comments giving the objective, the method and the validation figures."""
@@ -91,7 +92,9 @@ def tuned_toml(result, base_data):
         cost = "-" if v["mean_cost"] is None else f"{v['mean_cost']:.6g}"
         head.append(f"#   {v['config']}: {v['bounded']} of {v['runs']} runs bounded over {v['horizon']:g} s, "
                     f"mean cost {cost}")
-    base_ref = spec.base if spec.base in scenario_names() else str(Path(spec.base).resolve())
+    # portable: a shipped name, or the base's path relative to the folder tuned.toml is written in
+    base_ref = spec.base if spec.base in scenario_names() else os.path.relpath(Path(spec.base).resolve(),
+                                                                                Path(out).resolve())
     lines = head + [f"base = {toml_value(base_ref)}", f"name = {toml_value(spec.name)}",
                     "title = " + toml_value(f"{spec.base}, tuned by fuzzadapt tune ({facts['method']})")]
     for table in sorted(tables):
@@ -183,5 +186,5 @@ def write_outputs(result, out):
         figures.append(("best cost so far, by trial", "tune-history.png"))
     if result.best is not None:
         base_data, _ = scenario_data(result.spec.base)
-        write_text(out / "tuned.toml", tuned_toml(result, base_data))
+        write_text(out / "tuned.toml", tuned_toml(result, base_data, out))
     write_text(out / "tune.md", tune_markdown(result, figures))
