@@ -51,6 +51,7 @@ LIMITS = {
     "FUZZADAPT_MAX_FILE_BYTES": (10_000_000, "bytes of a scenario or spec file"),
     "FUZZADAPT_MAX_NESTING": (64, "levels of nested tables and arrays in a file"),
     "FUZZADAPT_MAX_BASE_CHAIN": (32, "files in a `base = ...` chain"),
+    "FUZZADAPT_MAX_RUNS": (1_000_000, "runs of one campaign or tuning's conditions (cases x grid points x draws)"),
 }
 
 

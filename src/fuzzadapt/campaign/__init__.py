@@ -75,7 +75,10 @@ def plan(spec):
         except ConfigError as exc:
             shown = ", ".join(f"{p} = {v!r}" for p, v in r.values)
             where = f"case `{r.case}`, " if r.case is not None else ""
-            raise ConfigError(f"{spec.source}: run {r.index} ({where}{shown}): {exc}") from None
+            text = str(exc)
+            if spec.horizon is not None and text.startswith("`t_final`"):  # the spec's word for it
+                text = "`horizon` (each run's t_final)" + text[len("`t_final`"):]
+            raise ConfigError(f"{spec.source}: run {r.index} ({where}{shown}): {text}") from None
         keys.append(run_key(data))
         checked.append(dataclasses.replace(r, values=effective))
     return settings, checked, keys

@@ -42,6 +42,7 @@ import numpy as np
 from pydantic import model_validator
 
 from ..config.validation import validate
+from ..errors import ConfigError, limit
 from .spec_model import CaseTable, Conditions, Spec, SpecFile, pairs, read_spec, shipped_specs, short_hash
 
 __all__ = ["CampaignSpec", "CampaignFile", "Case", "Run", "parse_spec", "load_spec", "spec_names", "read_spec",
@@ -160,7 +161,11 @@ def _transform(name, args, u):
 
 def expand(spec):
     """The runs of a spec, in order: cases, then grid points (last axis fastest), each with every
-    draw."""
+    draw. More runs than ``FUZZADAPT_MAX_RUNS`` (README, "Limits") is a ConfigError, before any is made."""
+    most = limit("FUZZADAPT_MAX_RUNS")
+    if spec.n_runs > most:
+        raise ConfigError(f"{spec.source}: the spec asks for {spec.n_runs:,} runs (cases x grid points x draws), more "
+                          f"than the limit of {most:,} (set FUZZADAPT_MAX_RUNS to raise it)")
     axes = [[(path, v) for v in values] for path, values in spec.grid]
     points = list(itertools.product(*axes)) if axes else [()]
     draws = []

@@ -139,7 +139,7 @@ class Random(Table):
     model_config = ConfigDict(extra="allow")
 
     samples: int = Field(gt=0)
-    seed: int = Field(0, ge=0)
+    seed: int = Field(0, ge=0, lt=2**32)
     method: Literal["lhs", "iid"] = "lhs"
     __pydantic_extra__: dict[Annotated[str, AfterValidator(_drawn_path)], Distribution] = Field(init=False)
 
