@@ -4,16 +4,17 @@ made, the limits hold before anything is allocated, and the message names the sp
 import pytest
 
 BASE = 'base = "robot-deadzone"\n'
+GRID = '[grid]\n"controller.k1" = [2.0, 3.0]\n'
 
 
 @pytest.mark.parametrize("text, words", [
-    (BASE + "horizon = 0.0105\n", ["`horizon`", "record intervals"]),
-    (BASE + "horizon = 0.1\ndt = 3e-4\n", ["record_dt", "whole number of steps"]),
+    (BASE + "horizon = 0.0105\n" + GRID, ["`horizon`", "record intervals"]),
+    (BASE + "horizon = 0.1\ndt = 3e-4\n" + GRID, ["record_dt", "whole number of steps"]),
     ('base = "delay-deadzone"\nhorizon = 0.1\n[grid]\n"delay.mean" = [[1.0, 1.0], [-2.0, -2.0]]\n', ["delay"]),
-    (BASE + 'horizon = 0.1\n[[cases]]\nname = "bad"\nset = { "simulation.record_dt" = 0.0015 }\n',
-     ["case `bad`", "record"]),
-    (BASE + "horizon = 1e-320\n", ["horizon"]),
-    (BASE + "horizon = 1e308\n", ["steps", "FUZZADAPT_MAX_STEPS"]),
+    (BASE + 'horizon = 0.1\n[[cases]]\nname = "good"\n[[cases]]\nname = "bad"\n'
+     'set = { "simulation.record_dt" = 0.0015 }\n', ["case `bad`", "record"]),
+    (BASE + "horizon = 1e-320\n" + GRID, ["horizon"]),
+    (BASE + "horizon = 1e308\n" + GRID, ["steps", "FUZZADAPT_MAX_STEPS"]),
     (BASE + '[random]\nsamples = 2\nseed = 18446744073709551616\n"plant.me" = { uniform = [1.0, 2.0] }\n',
      ["random.seed"]),
     (BASE + '[random]\nsamples = 1000000000\n"plant.me" = { uniform = [1.0, 2.0] }\n', ["FUZZADAPT_MAX_RUNS"]),
@@ -33,9 +34,9 @@ def test_a_bad_spec_is_refused_before_its_folder_is_made(tmp_path, run_cli, text
 
 
 def test_the_corrected_spec_then_runs(tmp_path, run_cli):
-    (tmp_path / "spec.toml").write_text(BASE + "horizon = 0.0105\n")
+    (tmp_path / "spec.toml").write_text(BASE + "horizon = 0.0105\n" + GRID)
     assert run_cli(["sweep", "spec.toml", "--out", "DIR", "--workers", "1"], tmp_path).returncode == 2
-    (tmp_path / "spec.toml").write_text(BASE + "horizon = 0.05\n")
+    (tmp_path / "spec.toml").write_text(BASE + "horizon = 0.05\n" + GRID)
     proc = run_cli(["sweep", "spec.toml", "--out", "DIR", "--workers", "1"], tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "DIR" / "sweep.parquet").is_file()

@@ -123,3 +123,12 @@ def test_tuning_failures_are_counted_by_cause_and_a_failed_validation_is_said():
     assert validation_failure(_Result("")) is None
     line = validation_failure(_Result("max_v = 33.6 exceeds its bound 24"))
     assert line == "validation: the tuned values fail on the held-out conditions: max_v = 33.6 exceeds its bound 24"
+
+
+def test_a_singular_g_is_said_before_the_run_starts(heli, tmp_path, cli):
+    singular = tmp_path / "singular.toml"
+    singular.write_text(HELI.replace('G = [["1.0", "0.1"], ["0.1", "1.0"]]', 'G = [["0", "0"], ["0", "1.0"]]')
+                        .replace('name = "heli"', 'name = "singular"'))
+    code, _, stderr = cli(["run", str(singular), "--t-final", "0.05", "--out", str(tmp_path / "OUT")])
+    assert code in (0, 1)
+    assert "warning: G(x0) has the leading principal minor Delta_1 = 0: Lemma 1 does not hold at x(0)" in stderr

@@ -48,7 +48,7 @@ def list_cmd():
 @cli.command()
 @click.argument("scenario")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("results"), show_default=True,
-              help="Folder for <name>.csv, <name>.png, <name>.resolved.toml and manifest.json.")
+              help="Folder for <name>.csv, <name>.png, <name>.resolved.toml and <name>.manifest.json.")
 @click.option("--t-final", type=float, default=None, help="Horizon in seconds (default: the file's).")
 @click.option("--dt", type=float, default=None, help="Sample period in seconds (default: the file's).")
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",

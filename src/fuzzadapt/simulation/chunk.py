@@ -18,16 +18,15 @@ __all__ = ["run_chunk", "run_chunk_jit"]
 
 
 def _band_start(p):
-    inf = jnp.full(p, jnp.inf)
-    return {name: (inf, -inf, jnp.zeros(p)) for name in BANDS}
+    """The running min, max and sum of (v, u, e) over an interval, packed as one (3, 3p) array
+    (one fused update per step instead of nine)."""
+    inf = jnp.full(3 * p, jnp.inf)
+    return jnp.stack([inf, -inf, jnp.zeros(3 * p)])
 
 
 def _band_add(band, sample):
-    """The running min, max and sum over the interval's samples of each banded signal (``sample``
-    the ``(v, u, e)`` of a step, in the order of :data:`~.record.BANDS`)."""
-    values = dict(zip(BANDS, sample))
-    return {name: (jnp.minimum(lo, values[name]), jnp.maximum(hi, values[name]), total + values[name])
-            for name, (lo, hi, total) in band.items()}
+    """The band with one step's ``sample``, the (3p,) concatenation of v, u and e."""
+    return jnp.stack([jnp.minimum(band[0], sample), jnp.maximum(band[1], sample), band[2] + sample])
 
 
 def run_chunk(system, bounds, window, t0, dt, stride, carry, acc, n_rec, last_index, first_index, capacity):
@@ -57,13 +56,15 @@ def run_chunk(system, bounds, window, t0, dt, stride, carry, acc, n_rec, last_in
         def inner(j, st):
             carry, acc, band, vu = st
             carry, acc, sample = step_metrics(system, window, t0, dt, carry, acc, outside=False)
-            vu = jnp.where(j == 0, jnp.concatenate(sample[:2]), vu)
+            sample = jnp.concatenate(sample)
+            vu = jnp.where(j == 0, sample[:2 * p], vu)
             return carry, acc, _band_add(band, sample), vu
 
         # a static trip count compiles to a markedly faster loop than a traced one
         new_carry, new_acc, band, vu = jax.lax.fori_loop(0, stride, inner, (carry, acc, _band_start(p), jnp.zeros(2 * p)))
         rec = rec | {"v": vu[:p], "u": vu[p:]}
-        for name, (lo, hi, total) in band.items():
+        for k, name in enumerate(BANDS):
+            lo, hi, total = band[:, k * p:(k + 1) * p]
             rec |= {f"{name}_min": lo, f"{name}_max": hi, f"{name}_mean": total / stride}
         rows = jax.lax.dynamic_update_slice(rows, flatten(rec, names)[None, :], (i, 0))
         ok_rec, ok_carry = record_ok(rec, bounds), state_ok(new_carry["x"], new_carry["controller"], bounds)
