@@ -40,3 +40,7 @@ def test_the_corrected_spec_then_runs(tmp_path, run_cli):
     proc = run_cli(["sweep", "spec.toml", "--out", "DIR", "--workers", "1"], tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "DIR" / "sweep.parquet").is_file()
+    import json
+
+    manifest = json.loads((tmp_path / "DIR" / "manifest.json").read_text())
+    assert {"sweep.parquet", "sweep.json", "sweep.md"} <= set(manifest["outputs"])

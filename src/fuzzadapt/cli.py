@@ -237,12 +237,14 @@ def sweep(spec, out, workers, batch, dask, quick, force, plot):
     from .campaign import load_spec, quick_spec, run as run_campaign
     from .io import write_text
     from .plotting import save_figure, sweep_histogram, sweep_map, sweep_scatter
+    from .provenance import now, write_folder_manifest
     from .report import sweep_markdown
 
     campaign = load_spec(spec)
     if quick:
         campaign = quick_spec(campaign)
     axes = _plot_axes(plot, campaign)
+    started = now()
     frame = run_campaign(campaign, out, workers=workers, batch=batch, dask=dask, force=force)
     figures = []
     if len(axes) == 2:
@@ -257,9 +259,12 @@ def sweep(spec, out, workers, batch, dask, quick, force, plot):
         save_figure(sweep_histogram(frame, "max_e", by=by), out / "sweep-histogram.png")
         figures.append(("distribution of max_e", "sweep-histogram.png"))
     write_text(out / "sweep.md", sweep_markdown(campaign, frame, frame.attrs, figures))
+    files = [out / "sweep.parquet", out / "sweep.json", out / "sweep.md"] + [out / name for _, name in figures]
+    seeds = {"random.seed": campaign.seed} if campaign.random else {}
+    write_folder_manifest(out, files, started, seeds)
     ok = int(frame["success"].sum())
     click.echo(f"{ok} of {len(frame)} runs bounded ({frame.attrs['computed']} computed, {frame.attrs['engine']}, "
-               f"{frame.attrs['wall_s']:.1f} s); wrote {out}/sweep.parquet, sweep.md")
+               f"{frame.attrs['wall_s']:.1f} s); wrote {out}/sweep.parquet, sweep.md, manifest.json")
 
 
 @cli.command()
@@ -280,14 +285,18 @@ def sweep(spec, out, workers, batch, dask, quick, force, plot):
 def tune(spec, out, trials, method, workers, batch, dask, storage, quick, force):
     """Tune the values SPEC names (a file or a shipped spec) over its training conditions, then
     validate on held-out ones. Re-running the same command continues from the stored trials."""
+    from .provenance import now, write_folder_manifest
     from .tune import load_tune_spec, run as run_tuning, validation_failure
 
+    started = now()
     result = run_tuning(load_tune_spec(spec), out, trials=trials, method=method, workers=workers, batch=batch,
                         dask=dask, storage=storage, force=force, quick=quick)
     f = result.facts
     if result.best is None:
         click.echo(f"no trial of {f['trials']} succeeded (see {out}/tune.md, trials.parquet)")
         sys.exit(1)
+    files = [out / name for name in ("tuned.toml", "tune.md", "tune-history.png", "trials.parquet")]
+    write_folder_manifest(out, [p for p in files if p.is_file()], started, {"seed": result.spec.seed})
     tuned = next(v for v in result.validation if v["config"] == "tuned")
     causes = ", ".join(f"{n} {cause}" for cause, n in f["failed_by_cause"].items())
     click.echo(f"best training cost {result.best_value:.6g} after {f['trials']} trials ({f['failed']} failed"

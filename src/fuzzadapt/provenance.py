@@ -21,7 +21,7 @@ import tomli_w
 
 from .errors import ConfigError
 
-__all__ = ["resolved_toml", "manifest", "now", "refuse_overwrite", "sha256_of", "git_commit", "MANIFEST"]
+__all__ = ["resolved_toml", "manifest", "write_folder_manifest", "now", "refuse_overwrite", "sha256_of", "git_commit", "MANIFEST"]
 
 MANIFEST = "manifest.json"
 
@@ -88,6 +88,16 @@ def manifest(outputs, *, started, wall_s, overrides=(), seeds=None, argv=None):
         "wall_s": round(float(wall_s), 3),
         "outputs": {Path(p).name: sha256_of(p) for p in outputs},
     }
+
+
+def write_folder_manifest(out, outputs, started, seeds=None, overrides=()):
+    """Write ``out/manifest.json`` for a command's ``outputs`` (a campaign's, a tuning's): the
+    latest command that wrote the folder (resuming one is explicit, so it replaces the manifest)."""
+    from .io import write_json
+
+    wall = (now() - started).total_seconds()
+    write_json(Path(out) / MANIFEST, manifest(outputs, started=started, wall_s=wall, overrides=overrides,
+                                              seeds=seeds), indent=2)
 
 
 def now():
