@@ -11,7 +11,7 @@ A case is a function of ``(seed, index)`` alone, so a failure is reproduced by i
 
 From Python (the fast test, ``tests/test_hostile_input.py``)::
 
-    report = run_cases(cases(seed=23, n=300, sources=FAST_SOURCES), folder, run_cli)
+    report = run_cases(cases(seed=23, n=200, sources=FAST_SOURCES), folder, run_cli)
 
 By hand, a larger run (every shipped scenario, real figures; each case in this process, so an
 abort or a kill would end the run)::

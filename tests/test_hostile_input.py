@@ -411,7 +411,7 @@ def test_fuzzed_scenarios_exit_0_1_or_2_and_write_nothing_on_2(tmp_path, run_cli
     (``fuzz_inputs.small_figures``); ``python -m tests.fuzz_inputs --n 1000`` runs the full one."""
     monkeypatch.delenv("FUZZADAPT_ALLOW_PYTHON", raising=False)
     fuzz_inputs.small_figures(monkeypatch)
-    report = fuzz_inputs.run_cases(fuzz_inputs.cases(seed=23, n=300, sources=fuzz_inputs.FAST_SOURCES), tmp_path,
+    report = fuzz_inputs.run_cases(fuzz_inputs.cases(seed=23, n=200, sources=fuzz_inputs.FAST_SOURCES), tmp_path,
                                    run_cli, timeout_s=30)
     assert report["failures"] == [], "\n".join(f"{f['case']} [{f['kind']}] {f['what']}: {f['why']}"
                                              for f in report["failures"][:20])

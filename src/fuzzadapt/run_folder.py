@@ -9,6 +9,7 @@ line each; then the run; then ``<name>.csv``, ``<name>.png``, ``<name>.resolved.
 ``<name>.manifest.json`` (:mod:`.provenance`).
 """
 
+import dataclasses
 import time
 from pathlib import Path
 
@@ -16,7 +17,7 @@ import numpy as np
 
 from .errors import ConfigError
 
-__all__ = ["RunOutcome", "prepare_run", "run_to_folder", "opening_lines"]
+__all__ = ["RunOutcome", "prepare_run", "run_to_folder", "opening_lines", "singular_g_warning", "manifest_path"]
 
 
 def _positive(value, option):
@@ -24,11 +25,13 @@ def _positive(value, option):
         raise ConfigError(f"{option} must be > 0, got {value}")
 
 
+@dataclasses.dataclass(frozen=True)
 class RunOutcome:
     """What :func:`run_to_folder` did: the scenario, the result, the files written."""
 
-    def __init__(self, scenario, result, files):
-        self.scenario, self.result, self.files = scenario, result, files
+    scenario: object
+    result: object
+    files: list
 
 
 def manifest_path(scenario, out):
