@@ -158,16 +158,20 @@ def study(out, quick, horizon, workers, docs, force):
     from .campaign.spec_model import check_horizon_workers
     from .io import write_json, write_text
     from .plotting import outcome_map, save_figure
+    from .provenance import now, write_folder_manifest
     from .report import study_markdown
     from .study import run_study
 
     check_horizon_workers(horizon, workers, "--{}")
     _check_docs(docs, ("study-paper", "study-counts"))
+    started = now()
     rows, facts = run_study(out, quick=quick, horizon=horizon, workers=workers, force=force)
     horizon = rows[0]["horizon"] if rows else horizon
     write_json(out / "study.json", rows)
     write_text(out / "study.md", study_markdown(rows, horizon) + "\n")
     save_figure(outcome_map(rows), out / "outcome-map.png")
+    write_folder_manifest(out, [out / n for n in ("sweep.parquet", "study.json", "study.md", "outcome-map.png")
+                                if (out / n).is_file()], started)
     bounded = sum(r["bounded"] for r in rows)
     click.echo(f"{bounded} of {len(rows)} runs bounded over {horizon:g} s ({facts['computed']} computed, "
                f"{facts['engine']}, {facts['wall_s']:.1f} s); wrote {out}/study.md, study.json, outcome-map.png")
@@ -203,16 +207,19 @@ def long_runs(out, horizon, workers, docs):
     from .campaign.spec_model import check_horizon_workers
     from .io import write_json, write_text
     from .long_runs import cost_rows, long_run_rows
+    from .provenance import now, write_folder_manifest
     from .report import cost_table, fill_regions, long_runs_table
 
     check_horizon_workers(horizon, workers, "--{}")
     _check_docs(docs, ("long-runs", "cost"))
+    started = now()
     rows = long_run_rows(horizon=horizon, workers=workers)
     costs = cost_rows(workers=workers)
     tables = {"long-runs": long_runs_table(rows), "cost": cost_table(costs)}
     write_json(out / "long-runs.json", {"long_runs": rows, "cost": costs})
     write_text(out / "long-runs.md", "# Long runs of the recommended configurations\n\n" + "\n".join(tables["long-runs"])
                + "\n\n## Paper vs -robust over 10 s\n\n" + "\n".join(tables["cost"]) + "\n")
+    write_folder_manifest(out, [out / "long-runs.json", out / "long-runs.md"], started)
     bounded = sum(r["bounded"] for r in rows)
     click.echo(f"{bounded} of {len(rows)} recommended configurations bounded; wrote {out}/long-runs.md, long-runs.json")
     if docs is not None:
