@@ -92,11 +92,8 @@ def run(scenario, out, t_final, dt, overrides, figure, force):
 def show(scenario, overrides):
     """Print SCENARIO resolved (its base chain merged, the --set overrides applied), each value
     with the file and line, or the --set, it comes from."""
-    from .config import parse_scenario
-    from .config.base import resolved_data
     from .config.origins import show_text
 
-    parse_scenario(*resolved_data(scenario, overrides))  # a scenario that does not validate is refused
     click.echo(show_text(scenario, overrides))
 
 

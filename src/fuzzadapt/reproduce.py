@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import build, load_scenario, scenario_names
+from .config import build, load_scenario, parse_scenario, scenario_names
 from .config.base import resolved_data
 from .errors import ConfigError
 from .io import write_json
@@ -96,7 +96,8 @@ def reproduce(out="results", only=(), log=None, force=False):
 
     log = log or (lambda text: None)
     names = check_selection(only)
-    specs = {n: load_scenario(n) for n in names}
+    resolved = {n: resolved_data(n) for n in names}  # each file read once: validated here, kept as run
+    specs = {n: parse_scenario(*resolved[n]) for n in names}
     out = Path(out)
     written = [p for n in names for p in run_outputs(specs[n], out)] + [out / "metrics.json", out / "report.md"]
     refuse_overwrite(written + [out / MANIFEST], force)
@@ -106,7 +107,7 @@ def reproduce(out="results", only=(), log=None, force=False):
         log(f"running {name} ...")
         claim = CLAIMS[name]
         result = run_scenario(spec, window=(claim.settle, spec.simulation.t_final), control_from=claim.control_from)
-        write_run(spec, result, out, resolved_data(name), figure="paper")
+        write_run(spec, result, out, resolved[name], figure="paper")
         runs[name] = (spec, result)
     metrics = reproduction_metrics(runs)
     shipped = scenario_names()

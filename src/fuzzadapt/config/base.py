@@ -17,11 +17,12 @@ import re
 import stat
 import tomllib
 from pathlib import Path
+from typing import NamedTuple
 
 from ..errors import ConfigError, limit
 from .scenario import parse_scenario, schema_allows
 
-__all__ = ["scenario_names", "scenario_data", "resolved_data", "base_chain", "merge_chain", "merge_tables", "load_scenario", "read_toml",
+__all__ = ["scenario_names", "scenario_data", "resolved_data", "with_overrides", "base_chain", "merge_chain", "Link", "read_text", "merge_tables", "load_scenario", "read_toml",
            "check_nesting"]
 
 # a shipped scenario's (or spec's) name: a plain file-name stem, looked up in the package only
@@ -85,17 +86,25 @@ def _read_file(source, what, names):
         raise ConfigError(f"{source}: cannot read the file ({exc})") from None
 
 
-def read_toml(source, what="scenario", shipped_dir=None):
-    """``(dict, label)`` from a shipped name or a file path (errors: :class:`ConfigError`)."""
+def read_text(source, what="scenario", shipped_dir=None):
+    """``(text, label)`` of a shipped name or a file path (errors: :class:`ConfigError`)."""
     folder = _scenario_dir() if shipped_dir is None else shipped_dir
     if not isinstance(source, str):
         raise ConfigError(f"a {what} is named by a string (a shipped name or a path), got {source!r}")
     shipped = _shipped(folder, source)
     if shipped is not None:
-        text, label = shipped.read_text(), f"{source}.toml"
-    else:
-        names = sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
-        text, label = _read_file(source, what, names), source
+        return shipped.read_text(), f"{source}.toml"
+    names = sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+    return _read_file(source, what, names), source
+
+
+def read_toml(source, what="scenario", shipped_dir=None):
+    """``(dict, label)`` from a shipped name or a file path (errors: :class:`ConfigError`)."""
+    return _parse(*read_text(source, what, shipped_dir))
+
+
+def _parse(text, label):
+    """``(dict, label)`` of a TOML text (errors name ``label``)."""
     most = limit("FUZZADAPT_MAX_NESTING")
     try:
         data = tomllib.loads(text)
@@ -192,15 +201,24 @@ def _identity(source):
         return os.path.abspath(source)
 
 
+class Link(NamedTuple):
+    """One file of a ``base`` chain: its label, its tables (without ``base``) and its text."""
+
+    label: str
+    tables: dict
+    text: str
+
+
 def base_chain(source):
-    """``[(label, tables), ...]``: the file ``source`` and each file of its ``base`` chain, from the
-    file itself to the deepest base, each with its ``base`` key removed (a loop, a chain longer
-    than ``FUZZADAPT_MAX_BASE_CHAIN`` or a base that cannot be read is a :class:`ConfigError`)."""
-    chain, seen, read = [], (), None
+    """``[Link, ...]``: the file ``source`` and each file of its ``base`` chain, from the file
+    itself to the deepest base, each with its ``base`` key removed (a loop, a chain longer than
+    ``FUZZADAPT_MAX_BASE_CHAIN`` or a base that cannot be read is a :class:`ConfigError`)."""
+    text, label = read_text(source)
+    data, _ = _parse(text, label)
+    chain, seen = [], ()
     while True:
-        data, label = read_toml(source) if read is None else read
         seen = seen + (_identity(source),)
-        chain.append((label, data))
+        chain.append(Link(label, data, text))
         if "base" not in data:
             return chain
         base = data.pop("base")
@@ -215,19 +233,20 @@ def base_chain(source):
             raise ConfigError(f"{label}: `base`: the chain of base files is longer than the limit of {most} files "
                               "(set FUZZADAPT_MAX_BASE_CHAIN to raise it)")
         try:
-            read = read_toml(base)
+            text, base_label = read_text(base)
+            data, _ = _parse(text, base_label)
         except ConfigError as exc:
             raise ConfigError(f"{label}: `base`: {exc}") from None
-        source = base
+        label, source = base_label, base
 
 
 def merge_chain(chain):
     """The tables of a :func:`base_chain` merged, the deepest base first; a base's ``paper`` flag
     is its own, not inherited."""
-    data = dict(chain[-1][1])
-    for _, upper in reversed(chain[:-1]):
+    data = dict(chain[-1].tables)
+    for link in reversed(chain[:-1]):
         data.pop("paper", None)
-        data = merge_tables(data, upper)
+        data = merge_tables(data, link.tables)
     return data
 
 
@@ -249,21 +268,28 @@ def resolved_data(source, overrides=()):
     validates, and what an output folder keeps as the resolved scenario
     (:func:`fuzzadapt.provenance.resolved_toml`)."""
     data, label = scenario_data(source)
-    if overrides:
-        from .paths import apply_assignments
+    return with_overrides(data, label, overrides), label
 
-        try:
-            data = apply_assignments(data, overrides, create=schema_allows(data))
-        except ConfigError as exc:
-            raise ConfigError(f"{label}: --set {exc}") from None
-        except RecursionError:
-            most = limit("FUZZADAPT_MAX_NESTING")
-            raise ConfigError(f"{label}: --set: a value nested more deeply than the limit of {most} levels "
-                              "(set FUZZADAPT_MAX_NESTING to raise it)") from None
-        except ValueError as exc:  # what tomllib raises besides its decode error (4300-digit integers)
-            raise ConfigError(f"{label}: --set: not a valid TOML value ({exc})") from None
-        check_nesting(data, f"{label}: --set")
-    return data, label
+
+def with_overrides(data, label, overrides):
+    """The merged tables ``data`` (of the file ``label``) with the ``--set`` ``overrides`` applied;
+    errors name ``label`` and ``--set``."""
+    if not overrides:
+        return data
+    from .paths import apply_assignments
+
+    try:
+        data = apply_assignments(data, overrides, create=schema_allows(data))
+    except ConfigError as exc:
+        raise ConfigError(f"{label}: --set {exc}") from None
+    except RecursionError:
+        most = limit("FUZZADAPT_MAX_NESTING")
+        raise ConfigError(f"{label}: --set: a value nested more deeply than the limit of {most} levels "
+                          "(set FUZZADAPT_MAX_NESTING to raise it)") from None
+    except ValueError as exc:  # what tomllib raises besides its decode error (4300-digit integers)
+        raise ConfigError(f"{label}: --set: not a valid TOML value ({exc})") from None
+    check_nesting(data, f"{label}: --set")
+    return data
 
 
 def load_scenario(source, overrides=()):

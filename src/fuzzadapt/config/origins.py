@@ -13,7 +13,7 @@ import json
 import re
 
 from ..errors import ConfigError
-from .base import base_chain, merge_chain, resolved_data
+from .base import base_chain, merge_chain, with_overrides
 from .paths import format_path, parse_path
 
 __all__ = ["origins", "inherited_tables", "show_text", "SECTIONS"]
@@ -61,22 +61,13 @@ def _holds(data, path):
     return True
 
 
-def _text_of(label):
-    """The text of a file of the chain (a shipped scenario's label is ``name.toml``)."""
-    from .base import _scenario_dir
-
-    shipped = _scenario_dir() / label
-    try:
-        return shipped.read_text() if shipped.is_file() else open(label, encoding="utf-8").read()
-    except (OSError, UnicodeDecodeError):
-        return ""
-
-
 def origins(source, overrides=()):
     """``(tables, label, {path tuple: origin text})`` of the resolved scenario ``source`` with the
-    ``--set`` ``overrides``: ``"file.toml:12"``, ``"file.toml"`` or ``"--set KEY=VALUE"``."""
-    data, label = resolved_data(source, overrides)
+    ``--set`` ``overrides``: ``"file.toml:12"``, ``"file.toml"`` or ``"--set KEY=VALUE"``. Each
+    file of the chain is read once."""
     chain = base_chain(str(source))
+    label = chain[0].label
+    data = with_overrides(merge_chain(chain), label, overrides)
     sets = []
     for text in overrides:
         key = text.split("=", 1)[0].strip()
@@ -90,15 +81,15 @@ def origins(source, overrides=()):
                 break
             names.append(part)
         sets.append((tuple(names), f"--set {text}"))
-    lines = {file_label: _key_lines(_text_of(file_label)) for file_label, _ in chain}
+    lines = [_key_lines(link.text) for link in chain]
     found = {}
     for path, _ in _leaves(data):
         origin = next((o for p, o in reversed(sets) if path[:len(p)] == p), None)
         if origin is None:
-            for file_label, tables in chain:
-                if _holds(tables, path):
-                    line = lines[file_label].get(path)
-                    origin = f"{file_label}:{line}" if line else file_label
+            for link, known in zip(chain, lines):
+                if _holds(link.tables, path):
+                    line = known.get(path)
+                    origin = f"{link.label}:{line}" if line else link.label
                     break
         found[path] = origin or "?"
     return data, label, found
@@ -111,7 +102,7 @@ def inherited_tables(source):
     chain = base_chain(str(source))
     if len(chain) < 2:
         return None
-    (_, own), (base_label, _) = chain[0], chain[1]
+    own, base_label = chain[0].tables, chain[1].label
     base_data = merge_chain(chain[1:])
     mine, theirs = own.get("plant"), base_data.get("plant")
     if not (isinstance(mine, dict) and isinstance(theirs, dict) and "kind" in mine
@@ -122,8 +113,12 @@ def inherited_tables(source):
 
 
 def show_text(source, overrides=()):
-    """The resolved scenario as ``path = value  # origin`` lines, grouped by table."""
+    """The resolved scenario as ``path = value  # origin`` lines, grouped by table; a scenario
+    that does not validate is a :class:`ConfigError`, as for ``run``."""
+    from .scenario import parse_scenario
+
     data, label, found = origins(source, overrides)
+    parse_scenario(data, label)
     out = [f"# {label}, resolved: each value with the file and line (or --set) it comes from"]
     for path, value in _leaves(data):
         out.append(f"{format_path(path)} = {_inline(value)}  # {found[path]}")

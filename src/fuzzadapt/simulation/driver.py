@@ -15,10 +15,9 @@ import jax.numpy as jnp
 import numpy as np
 from tqdm.auto import tqdm
 
-from ..errors import ConfigError
-from . import history
+from ..errors import ConfigError, limit
+from . import divergence, history, summary
 from .chunk import run_chunk_jit
-from . import divergence, summary
 from .record import layout, unflatten_rows
 from .result import SimulationResult
 
@@ -31,8 +30,6 @@ CHUNK = 1000  # recorded samples per compiled call
 def steps_of(name, span, dt):
     """``span / dt`` as a whole number of steps; a :class:`ConfigError` naming ``name`` otherwise,
     also when it is more than ``FUZZADAPT_MAX_STEPS`` steps (README, "Limits")."""
-    from ..errors import limit
-
     n = span / dt
     most = limit("FUZZADAPT_MAX_STEPS")
     if not n <= most:  # also inf and nan: a span of 1e308 s, a dt of 1e-320 s
@@ -69,8 +66,6 @@ def run_settings(t_final, dt, t0=0.0, record_dt=None):
         raise ConfigError(f"`t_final` ({t_final - t0:g} s) must be at least one step of dt = {dt:g} s")
     if n_steps % stride:
         raise ConfigError(f"`t_final` must be a whole number of record intervals ({record_dt:g} s)")
-    from ..errors import limit
-
     most = limit("FUZZADAPT_MAX_RECORDS")
     if n_steps // stride + 1 > most:
         raise ConfigError(f"`t_final` ({t_final - t0:g} s) is {n_steps // stride + 1:.3g} records of record_dt = "

@@ -156,7 +156,7 @@ def run_metrics(acc, carry, window, outside=True):
     return out
 
 
-def summary_values(acc, carry, system, bounds, window, completed):
+def summary_values(acc, carry, bounds, window, completed):
     """:func:`run_metrics` plus ``success``, ``t_diverged`` and ``message``."""
     verdict = divergence.Verdict(*(np.asarray(a) for a in acc["verdict"]))
     success = bool(acc["alive"]) and completed
@@ -205,7 +205,7 @@ def summarize(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, window=
     total_ = jnp.asarray(total)
     while int(acc["intervals"]) < total and bool(acc["alive"]):
         carry, acc = summary_chunk_jit(*args, stride, min(CHUNK_INTERVALS, total), carry, acc, total_)
-    return summary_values(acc, carry, system, bounds, win, completed=int(acc["intervals"]) == total)
+    return summary_values(acc, carry, bounds, win, completed=int(acc["intervals"]) == total)
 
 
 def summarize_batch(systems, x0s, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, window=None, control_from=1.0,
@@ -236,11 +236,11 @@ def summarize_batch(systems, x0s, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None,
     while bool(jnp.any((acc["intervals"] < total) & acc["alive"])):
         carry, acc = chunk(batch_system, bounds, win_, t0_, dt_, carry, acc, total_)
     out = []
-    for i, system in enumerate(systems):
+    for i in range(len(systems)):
         pick = lambda a: a[i]  # noqa: E731
         acc_i = jax.tree_util.tree_map(pick, acc)
         carry_i = jax.tree_util.tree_map(pick, carry)
-        out.append(summary_values(acc_i, carry_i, system, bounds, win, completed=int(acc_i["intervals"]) == total))
+        out.append(summary_values(acc_i, carry_i, bounds, win, completed=int(acc_i["intervals"]) == total))
     return out
 
 

@@ -145,7 +145,7 @@ def cost_and_gradient_on(spec, objective, conditions, values):
         for j, i in enumerate(group):
             acc_i = jax.tree_util.tree_map(lambda a: a[j], acc)
             carry_i = jax.tree_util.tree_map(lambda a: a[j], carry)
-            metrics = summary_values(acc_i, carry_i, loops[i], bounds, window, completed=int(acc_i["intervals"]) == total)
+            metrics = summary_values(acc_i, carry_i, bounds, window, completed=int(acc_i["intervals"]) == total)
             rows[i] = row_of(None, metrics, 0.0)
     verdict = objective.judge(rows, conditions.horizon)
     if objective.aggregate == "mean":
