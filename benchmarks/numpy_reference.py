@@ -3,7 +3,7 @@
 This is the baseline of ``bench_simulate.py`` and an independent cross-check of the package: it
 imports nothing from ``fuzzadapt`` and is written from the paper (Section 3.1, eqs. (38)-(41);
 Section 4.1, eqs. (77), (79)), the readings of ``docs/paper-notes.md`` and the sampled-data semantics
-of ``docs/design.md``:
+of ``docs/semantics.md``:
 
 * at ``t_k = k dt`` (computed, never accumulated) the controller reads ``x_k`` and
   ``y_d = sin t`` (derivatives ``cos t``, ``-sin t``);

@@ -4,7 +4,7 @@ Nothing of the library's mathematics is imported here: the plants (77) and (81),
 (79), the fuzzy basis (Section 4: three uniform sets, product inference), the Nussbaum function
 N3, the filtered error (5), the laws (38)-(41) and (63)-(68) and the delay history are written
 from the paper, the readings of ``docs/paper-notes.md`` and the sampled-data semantics of
-``docs/design.md`` ("Sampled-data semantics", "Delayed states"):
+``docs/semantics.md`` ("Sampled-data semantics", "Delayed states"):
 
 * ``t_k = k dt``; at ``t_k`` the controller reads ``x_k`` and ``y_d = sin t`` with its derivative;
 * ``v_p, ..., v_1`` in that order (eq. 32): ``v_2`` first, then ``v_1`` with ``v_2`` as a fuzzy input;

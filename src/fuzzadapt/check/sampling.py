@@ -1,6 +1,6 @@
 """The ``sampling`` check, and the warning of ``fuzzadapt run``: a sample period too long for the run.
 
-The loop holds each control over a sample period dt (docs/design.md) while the paper's analysis
+The loop holds each control over a sample period dt (docs/semantics.md) while the paper's analysis
 is in continuous time, so a run says something of the paper's laws only where dt is short against
 the horizon and against the reference's fastest motion. Here a sample period is *too long* when it
 leaves

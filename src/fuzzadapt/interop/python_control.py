@@ -8,7 +8,7 @@ y_di^(r_i - 1)]`` per output) and gives ``v1..vp``.
 python-control interconnects only systems of one timebase (``control.iosys.common_timebase``: a
 continuous system, dt = 0, and a discrete one, dt > 0, are "incompatible timebases"), and it has
 no zero-order hold between a discrete block and a continuous one. So a sampled-data loop as
-fuzzadapt simulates it (docs/design.md: RK4 over each period with the control held) is built
+fuzzadapt simulates it (docs/semantics.md: RK4 over each period with the control held) is built
 from the *sampled* plant, ``plant_iosys(..., dt=ctrl.dt)``, whose update is exactly that; the
 continuous plant, ``dt=0``, is for open-loop use or for your own loop (docs/online.md).
 

@@ -1,4 +1,4 @@
-"""The sampled-data closed loop (docs/design.md), its delay history buffer and its result.
+"""The sampled-data closed loop (docs/semantics.md), its delay history buffer and its result.
 
 - :mod:`.closed_loop`: the parts and their checks;
 - :mod:`.step`: one sample period (RK4 with a held input, delayed RK4, Euler controller step);

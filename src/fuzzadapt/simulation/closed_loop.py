@@ -13,7 +13,7 @@ __all__ = ["ClosedLoop"]
 
 @pytree_dataclass
 class ClosedLoop:
-    """The parts of a sampled-data loop (docs/design.md), each following its protocol
+    """The parts of a sampled-data loop (docs/semantics.md), each following its protocol
     (:mod:`fuzzadapt.protocols`).
 
     Checked on construction: equal relative degrees of plant and controller, one actuator channel

@@ -1,5 +1,5 @@
 """Real-world conditions the paper leaves out, all off by default: sensor noise, a disturbance
-torque, actuator saturation and a one-sample computation delay (docs/design.md, "Conditions").
+torque, actuator saturation and a one-sample computation delay (docs/semantics.md, "Conditions").
 
 - ``noise_std`` (n,): Gaussian white noise on the state the controller reads,
   ``x_meas,k = x_k + noise_std * z_k`` with ``z_k ~ N(0, I)`` drawn from ``(seed, k)`` alone, so a

@@ -3,7 +3,7 @@
 Every engine asks this module: :func:`~.driver.simulate` (through the compiled chunk),
 the in-loop metrics of :mod:`.summary` (campaigns, tuning) and
 :class:`~fuzzadapt.online.OnlineController`, so that ``fuzzadapt run``, a sweep's table and the
-online controller say the same of the same run (docs/design.md, "Sampled-data semantics", 6).
+online controller say the same of the same run (docs/semantics.md, "Sampled-data semantics", 6).
 
 A run is judged once per record interval, on two things:
 

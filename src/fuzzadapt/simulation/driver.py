@@ -1,4 +1,4 @@
-"""``simulate``: run the sampled-data closed loop from ``t0`` to ``t_final`` (docs/design.md).
+"""``simulate``: run the sampled-data closed loop from ``t0`` to ``t_final`` (docs/semantics.md).
 
 The driver checks the run settings, builds the initial carry, compiles the chunk once, then calls
 it chunk after chunk; between chunks Python updates the progress bar and keeps the record, so

@@ -1,4 +1,4 @@
-"""One sample period of the sampled-data loop (docs/design.md, "Sampled-data semantics").
+"""One sample period of the sampled-data loop (docs/semantics.md, "Sampled-data semantics").
 
 At ``t_k = t0 + k dt`` the controller reads ``x_k`` and the desired state, computes ``v_k`` (in
 the order v_p, ..., v_1) and its state derivative; the actuator maps ``v_k`` to ``u_k``; the plant
