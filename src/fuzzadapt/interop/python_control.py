@@ -74,14 +74,15 @@ def controller_iosys(ctrl, *, reference="input", name="controller"):
     :meth:`OnlineController.step`; output: its ``v``, from the same compiled call (evaluated once
     per sample however often python-control asks). ``reference="input"`` (default): inputs
     ``x1..xn, xd1..xdn``; ``reference="internal"``: inputs ``x1..xn`` only, the desired state being
-    the controller's reference at python-control's ``t``. The OnlineController's own state and
+    the controller's reference at python-control's ``t``. A controller with an estimator (a rig
+    that measures positions only) takes the measured outputs ``y1..yp`` in place of ``x1..xn``. The OnlineController's own state and
     time are not touched (the block reads its parameters, so a gain set on it applies).
     """
     if reference not in ("input", "internal"):
         raise ValueError(f"`reference` must be 'input' or 'internal', got {reference!r}")
     if reference == "internal" and ctrl.reference is None:
         raise ValueError("the controller has no reference: use reference='input'")
-    n, p = ctrl.n_states, ctrl.n_inputs
+    n, p, m = ctrl.n_states, ctrl.n_inputs, ctrl.n_measured
     mode = "reference" if reference == "internal" else "yd"
     law = ctrl._law(mode)
     state_names = _leaf_names(ctrl.state)
@@ -98,14 +99,15 @@ def controller_iosys(ctrl, *, reference="input", name="controller"):
         key = (float(t), xs.tobytes(), u.tobytes())
         hit = recent.get(key)
         if hit is None:
-            inp = np.concatenate([u[:n], [float(t)]]) if mode == "reference" else u[:2 * n]
+            inp = np.concatenate([u[:m], [float(t)]]) if mode == "reference" else u[:m + n]
             out, new = law(ctrl._params, (xs,), inp)
             hit = recent[key] = (np.asarray(out)[:p].copy(), np.asarray(new[0]).copy())
             if len(recent) > 4:
                 recent.popitem(last=False)
         return hit
 
-    inputs = _names("x", n) + ([] if mode == "reference" else _names("xd", n))
+    measured = _names("x", n) if ctrl.estimator is None else _names("y", m)
+    inputs = measured + ([] if mode == "reference" else _names("xd", n))
     return ct.NonlinearIOSystem(
         lambda t, x, u, params: evaluate(t, x, u)[1],
         lambda t, x, u, params: evaluate(t, x, u)[0],

@@ -4,7 +4,10 @@ survives restarts (docs/online.md).
 :class:`OnlineController` runs the same control law as :func:`fuzzadapt.simulation.simulate`,
 one sample at a time: at sample time ``t`` it reads the measured state ``x`` (n,) and the desired
 state, returns the control ``v`` (p,) and advances the adaptive state (theta, W, k0, k2, zeta) by
-the simulator's forward-Euler step of one sample period ``dt``. The actuator (dead-zone,
+the simulator's forward-Euler step of one sample period ``dt``. A scenario that measures the
+outputs only (``[measurement] measure = "outputs"``) gives a controller that reads the measured
+outputs y (p,) and runs the scenario's estimator before the law, its state saved with the
+adaptive state (docs/online.md, "Positions only"). The actuator (dead-zone,
 backlash) is not part of it: ``v`` is what is sent to the hardware, whose actuator it is.
 
 ::

@@ -15,7 +15,7 @@ from ..reference import desired_at
 from ..simulation import divergence
 from . import inputs, persistence
 from .inputs import TIME_TOLERANCE
-from .law import Packer, compiled_law, verdict_of
+from .law import Packer, compiled_law, input_width, verdict_of
 from .persistence import ControllerFileError
 
 __all__ = ["OnlineController", "TIME_TOLERANCE"]
@@ -37,6 +37,12 @@ class OnlineController:
     source : str, optional
         The scenario the controller was built from (a shipped name or a file path), recorded in
         saved files so that :meth:`load` can rebuild it. Set by :meth:`from_scenario`.
+    estimator : Estimator, optional
+        For a rig that measures the outputs only (:mod:`fuzzadapt.estimators`): :meth:`step` then
+        takes the measured outputs y (p,), the estimator is updated with them and the law reads
+        its estimate x_hat, as in the simulator's loop (docs/measurement.md). Its state is part of
+        the controller's state (saved and restored with it). Set by :meth:`from_scenario` for a
+        scenario with ``[measurement] measure = "outputs"``.
 
     Attributes
     ----------
@@ -47,12 +53,16 @@ class OnlineController:
         Samples taken since the start (kept across :meth:`save` / :meth:`load`).
     """
 
-    def __init__(self, controller, reference=None, *, dt, source=None):
+    def __init__(self, controller, reference=None, *, dt, source=None, estimator=None):
         dt = float(dt)
         if not (dt > 0 and math.isfinite(dt)):
             raise ValueError(f"the sample period `dt` must be a positive number, got {dt}")
+        if estimator is not None and tuple(estimator.relative_degrees) != tuple(controller.relative_degrees):
+            raise ValueError(f"the estimator's relative degrees {list(estimator.relative_degrees)} are not the "
+                             f"controller's {list(controller.relative_degrees)}")
         self._dt = dt
         self._source = None if source is None else str(source)
+        self._estimator = estimator
         self._set_controller(controller, reference)
         self.reset()
 
@@ -62,7 +72,8 @@ class OnlineController:
     def from_scenario(cls, source, *, dt=None):
         """The controller (and reference, and sample period) of a scenario: a shipped name
         (``"robot-deadzone-robust"``), a TOML path, or a loaded :class:`~fuzzadapt.config.Scenario`.
-        ``dt`` overrides the scenario's ``simulation.dt``."""
+        ``dt`` overrides the scenario's ``simulation.dt``. A scenario that measures the outputs
+        only gives its estimator: :meth:`step` then takes y."""
         from ..config import build, load_scenario
 
         if isinstance(source, (str, os.PathLike)):
@@ -73,17 +84,22 @@ class OnlineController:
             scenario, recorded = source, None
         system, _ = build(scenario)
         period = scenario.simulation.dt if dt is None else dt
-        return cls(system.controller, system.reference, dt=period, source=recorded)
+        return cls(system.controller, system.reference, dt=period, source=recorded, estimator=system.estimator)
 
     @classmethod
     def from_system(cls, system, *, dt):
-        """The controller and reference of a :class:`~fuzzadapt.simulation.ClosedLoop`."""
-        return cls(system.controller, system.reference, dt=dt)
+        """The controller, reference and estimator of a :class:`~fuzzadapt.simulation.ClosedLoop`."""
+        return cls(system.controller, system.reference, dt=dt, estimator=system.estimator)
 
     def _set_controller(self, controller, reference):
         rdeg = tuple(int(r) for r in controller.relative_degrees)
-        pleaves, ptree = jax.tree_util.tree_flatten((controller, reference))
+        est = self._estimator
+        parts = (controller, reference) if est is None else (controller, reference, est)
+        pleaves, ptree = jax.tree_util.tree_flatten(parts)
         init = controller.initial_state()
+        if est is not None:  # "started" 0: the first sample starts the estimator from its y
+            init = {"controller": init, "estimator": est.initial_state(np.zeros(len(rdeg))),
+                    "started": np.float64(0.0)}
         sleaves, stree = jax.tree_util.tree_flatten(init)
         spack = Packer(sleaves)
         ppack = Packer(list(pleaves) + [np.float64(self._dt)])
@@ -99,7 +115,7 @@ class OnlineController:
         self._params = tuple(jnp.asarray(a) for a in self._ppack.pack(list(pleaves) + [np.float64(self._dt)]))
         self._init_state = self._spack.pack(sleaves)
         self._param_names = [f"{part}{jax.tree_util.keystr(k)}" for part, obj in
-                             (("controller", controller), ("reference", reference))
+                             zip(("controller", "reference", "estimator"), parts)
                              for k, _ in jax.tree_util.tree_flatten_with_path(obj)[0]] + ["dt"]
         self._bounds = divergence.resolve_bounds(controller)
         self._compiled = {}
@@ -132,8 +148,19 @@ class OnlineController:
 
     @property
     def n_states(self):
-        """n, the length of the measured state ``x``."""
+        """n, the length of the plant state x the law reads (measured, or estimated from y)."""
         return self._n
+
+    @property
+    def n_measured(self):
+        """The length of what :meth:`step` reads: n (the state) or, with an estimator, p (the
+        measured outputs)."""
+        return self._n if self._estimator is None else self._p
+
+    @property
+    def estimator(self):
+        """The estimator between the measured outputs and the law, or None (the state is read)."""
+        return self._estimator
 
     @property
     def n_inputs(self):
@@ -155,7 +182,8 @@ class OnlineController:
         """The compiled law for ``mode`` ("reference" or "yd"), compiling it on first use."""
         fn = self._compiled.get(mode)
         if fn is None:
-            fn = compiled_law(self._ptree, self._ppack, self._stree, self._spack, self._rdeg, self._bounds, mode)
+            fn = compiled_law(self._ptree, self._ppack, self._stree, self._spack, self._rdeg, self._bounds, mode,
+                              self._estimator is not None)
             self._compiled[mode] = fn
         return fn
 
@@ -174,7 +202,7 @@ class OnlineController:
         if not modes:
             raise ValueError("this controller has no reference: every step needs `yd`, so warm up with yd=True")
         for mode in modes:
-            width = self._n + (1 if mode == "reference" else self._n)
+            width = input_width(self._rdeg, mode, self._estimator is not None)
             out, _ = self._law(mode)(self._params, self._state, np.zeros(width))
             np.asarray(out)
         return time.perf_counter() - start
@@ -191,8 +219,10 @@ class OnlineController:
             ``TIME_TOLERANCE * dt``), except for the first sample after construction,
             :meth:`reset` or a restore; ``check_time=False`` lifts that rule, but a time that
             goes backwards or repeats is always refused.
-        x : array_like, shape (n,)
-            The measured state, stacking ``[y_i, y_i', ..., y_i^(r_i - 1)]`` per output.
+        x : array_like, shape (n,), or (p,) with an estimator
+            The measured state, stacking ``[y_i, y_i', ..., y_i^(r_i - 1)]`` per output; with an
+            estimator the measured outputs y (encoder readings, as the rig gives them: the
+            controller neither quantises nor filters them beyond its estimator).
         yd : array_like, shape (n,), optional
             The desired state, stacked as ``x``: ``[y_di, y_di', ..., y_di^(r_i - 1)]`` per output
             (the reference and its first ``r_i - 1`` derivatives). Default: the controller's
@@ -217,13 +247,17 @@ class OnlineController:
         """
         t = inputs.sample_time(t, self._t_last, self._dt, caller_dt=dt, check_time=check_time)
         n = self._n
-        x = inputs.vector(x, n, "x", "measurement", "the plant state")
+        if self._estimator is None:
+            x = inputs.vector(x, n, "x", "measurement", "the plant state")
+        else:
+            x = inputs.vector(x, self._p, "y", "measured outputs", "one reading per output")
+        m = x.shape[0]
         if yd is None:
             if self._reference is None:
                 raise ValueError("this controller has no reference: pass the desired state `yd`")
-            inp = np.empty(n + 1)
-            inp[:n] = x
-            inp[n] = t
+            inp = np.empty(m + 1)
+            inp[:m] = x
+            inp[m] = t
             mode = "reference"
         else:
             yd = inputs.vector(yd, n, "yd", "desired state",
@@ -242,7 +276,8 @@ class OnlineController:
         return out[:p].copy()
 
     def _refuse(self, t, x, yd, verdict):
-        for name, a, label in (("x", x, "measurement"), ("yd", yd, "desired state")):
+        measured = "x" if self._estimator is None else "y"
+        for name, a, label in ((measured, x, "measurement"), ("yd", yd, "desired state")):
             if a is None:
                 continue
             bad = np.flatnonzero(~np.isfinite(a))
@@ -378,5 +413,6 @@ class OnlineController:
         return ctrl
 
     def __repr__(self):
-        return (f"OnlineController({type(self._controller).__name__}, dt={self._dt:g}, steps={self._steps}, "
+        est = "" if self._estimator is None else f", estimator={type(self._estimator).__name__}"
+        return (f"OnlineController({type(self._controller).__name__}{est}, dt={self._dt:g}, steps={self._steps}, "
                 f"t={self._t_last!r}, source={self._source!r})")

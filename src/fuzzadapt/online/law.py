@@ -3,9 +3,11 @@ control law as an ahead-of-time compiled XLA executable with three flat argument
 
 - :class:`Packer` packs a fixed list of pytree leaves into one flat array per dtype and back, so a
   call passes few arguments;
-- :func:`law_function` is one sample, flat in and out: the desired state (eq. 19), the control
-  ``v`` of eq. (32) or (63) with the state derivative of the adaptive laws, the forward-Euler step
-  of :meth:`~fuzzadapt.protocols.Controller.advance`, and the verdict of the divergence judge
+- :func:`law_function` is one sample, flat in and out: for a controller that reads the measured
+  outputs only, the estimator's update with the new measurement and its estimate
+  (:mod:`fuzzadapt.estimators`); the desired state (eq. 19), the control ``v`` of eq. (32) or (63)
+  with the state derivative of the adaptive laws, the forward-Euler step of
+  :meth:`~fuzzadapt.protocols.Controller.advance`, and the verdict of the divergence judge
   (:mod:`fuzzadapt.simulation.divergence`) on that sample;
 - :func:`compiled_law` compiles it once per structure, in a bounded cache shared by every
   controller of that structure.
@@ -20,7 +22,8 @@ import numpy as np
 from ..reference import desired_at
 from ..simulation import divergence
 
-__all__ = ["Packer", "law_function", "compiled_law", "verdict_of", "CACHE_SIZE", "VERDICT_WIDTH"]
+__all__ = ["Packer", "law_function", "compiled_law", "verdict_of", "input_width", "estimated_state",
+           "CACHE_SIZE", "VERDICT_WIDTH"]
 
 CACHE_SIZE = 32  # compiled laws kept (least recently used dropped first)
 VERDICT_WIDTH = len(divergence.Verdict._fields)  # the verdict's entries after v in the output
@@ -67,7 +70,25 @@ class Packer:
         return tuple(jax.ShapeDtypeStruct((n,), d) for n, d in zip(self.sizes, self.groups))
 
 
-def law_function(ptree, ppack, stree, spack, rdeg, bounds, mode):
+def input_width(rdeg, mode, estimator):
+    """The length of a sample's input: the measurement (the state, n, or with an estimator the
+    outputs, p) then the time (mode "reference") or the desired state (mode "yd", n)."""
+    n, p = sum(rdeg), len(rdeg)
+    return (p if estimator else n) + (1 if mode == "reference" else n)
+
+
+def estimated_state(estimator, state, y, dt):
+    """``(estimator state, x_hat)`` at a sample from the measured outputs ``y``: the estimator's
+    update from its last state (from ``initial_state(y)`` at the first sample, when ``started``
+    is 0) with ``y``, then its estimate: what the simulator's loop gives the controller
+    (:func:`fuzzadapt.simulation.driver.initial_carry`, :func:`fuzzadapt.simulation.step.step`)."""
+    fresh = estimator.initial_state(y)
+    prev = jax.tree_util.tree_map(lambda a, b: jnp.where(state["started"] > 0, a, b), state["estimator"], fresh)
+    new = estimator.update(prev, y, dt)
+    return new, estimator.estimate(new)
+
+
+def law_function(ptree, ppack, stree, spack, rdeg, bounds, mode, estimator=False):
     """``(params, state, inp) -> (out, new_state)``: one sample of the law, flat in and out.
 
     ``inp`` is ``[x, t]`` (mode "reference": the desired state from the reference at t) or
@@ -75,24 +96,37 @@ def law_function(ptree, ppack, stree, spack, rdeg, bounds, mode):
     (:class:`~fuzzadapt.simulation.divergence.Verdict`) as floats: the record of the sample (the
     measured state, the control, the controller's health signals) and the new adaptive state,
     judged as the simulator judges a record and the state after it.
+
+    With ``estimator`` the parameters are ``(controller, reference, estimator)``, ``inp`` starts
+    with the measured outputs y (p,) instead of x, and the state is ``{"controller": ...,
+    "estimator": ..., "started": ...}``: the estimator runs first (:func:`estimated_state`) and
+    the controller reads its estimate x_hat, which the verdict judges as the measured state.
     """
     n, p = sum(rdeg), len(rdeg)
+    m = p if estimator else n
 
     def law(pflats, sflats, inp):
         leaves = ppack.unpack(pflats)
         dt = leaves[-1]
-        controller, reference = jax.tree_util.tree_unflatten(ptree, leaves[:-1])
+        parts = jax.tree_util.tree_unflatten(ptree, leaves[:-1])
+        controller, reference = parts[0], parts[1]
         state = jax.tree_util.tree_unflatten(stree, spack.unpack(sflats))
-        x = inp[:n]
-        xd = desired_at(reference, rdeg, inp[n]) if mode == "reference" else inp[n:]
-        v, dstate = controller(x, xd, state)
-        new = controller.advance(state, dstate, dt)
+        xd = desired_at(reference, rdeg, inp[m]) if mode == "reference" else inp[m:]
+        if estimator:
+            est, x = estimated_state(parts[2], state, inp[:m], dt)
+            cstate = state["controller"]
+        else:
+            x, cstate = inp[:n], state
+        v, dstate = controller(x, xd, cstate)
+        new = controller.advance(cstate, dstate, dt)
+        if estimator:
+            new = {"controller": new, "estimator": est, "started": jnp.ones_like(state["started"])}
         new_leaves, new_tree = jax.tree_util.tree_flatten(new)
         if new_tree != stree:
             raise TypeError(f"{type(controller).__name__}.advance changed the state's structure "
                             f"from {stree} to {new_tree}")
         v = jnp.asarray(v, dtype=jnp.float64).reshape(p)
-        signals = controller.observe(x, xd, state)
+        signals = controller.observe(x, xd, cstate)
         record = {"x": x, "v": v} | {name: signals[name] for name, _ in bounds.signals}
         verdict = divergence.first_of(divergence.judge_record(record, bounds),
                                       divergence.judge_state(None, new, bounds))
@@ -105,16 +139,16 @@ def law_function(ptree, ppack, stree, spack, rdeg, bounds, mode):
 _CACHE = collections.OrderedDict()  # structure key -> compiled law, at most CACHE_SIZE
 
 
-def compiled_law(ptree, ppack, stree, spack, rdeg, bounds, mode):
+def compiled_law(ptree, ppack, stree, spack, rdeg, bounds, mode, estimator=False):
     """The compiled :func:`law_function` for this structure, from the cache or compiled now."""
-    key = (ptree, ppack.key(), stree, spack.key(), rdeg, bounds.state, bounds.control, bounds.signals, mode)
+    key = (ptree, ppack.key(), stree, spack.key(), rdeg, bounds.state, bounds.control, bounds.signals, mode,
+           estimator)
     fn = _CACHE.get(key)
     if fn is not None:
         _CACHE.move_to_end(key)
         return fn
-    law = law_function(ptree, ppack, stree, spack, rdeg, bounds, mode)
-    n = sum(rdeg)
-    width = n + (1 if mode == "reference" else n)
+    law = law_function(ptree, ppack, stree, spack, rdeg, bounds, mode, estimator)
+    width = input_width(rdeg, mode, estimator)
     fn = jax.jit(law).lower(ppack.abstract(), spack.abstract(), jax.ShapeDtypeStruct((width,), jnp.float64)).compile()
     _CACHE[key] = fn
     while len(_CACHE) > CACHE_SIZE:
