@@ -113,3 +113,17 @@ def test_positions_only_refuses_a_full_state():
     with pytest.raises(ValueError, match="`y` is not finite"):
         ctrl.step(0.0, [np.nan, 0.0])
     assert ctrl.steps == 0 and ctrl.state["started"] == 0.0
+
+
+def test_a_python_control_block_reads_the_outputs():
+    ct = pytest.importorskip("control")
+    from fuzzadapt.interop import controller_iosys, controller_x0
+
+    ctrl = OnlineController.from_scenario(ENCODERS)
+    block = controller_iosys(ctrl, reference="internal")
+    assert list(block.input_labels) == ["y1", "y2"]
+    y = np.array([0.3, -0.2])
+    xs = controller_x0(ctrl)
+    v_block = block.output(0.0, xs, y)
+    assert np.array_equal(v_block, ctrl.step(0.0, y))
+    assert isinstance(block, ct.NonlinearIOSystem)
