@@ -91,8 +91,10 @@ def run(scenario, out, t_final, dt, overrides, figure, force, window, formats, d
     summary = f"{spec.name}: {result.message}"
     if result.t.size and result.t[-1] > m["window"][0]:
         end = "end" if span is None else f"{m['window'][1]:g}"
-        summary += (f"; max|e| over [{m['window'][0]:g}, {end}] = {_short(m['max_e'])}, "
-                    f"max|v| over [{m['control_from']:g}, end] = {_short(m['max_v'])} (every sample)")
+        judged = result.t[-1] > m["control_from"]
+        max_v = (f"max|v| over [{m['control_from']:g}, end] = {_short(m['max_v'])}" if judged else
+                 f"max|v| not judged (the run ends at or before {m['control_from']:g} s)")
+        summary += f"; max|e| over [{m['window'][0]:g}, {end}] = {_short(m['max_e'])}, {max_v} (every sample)"
     click.echo(summary)
     if result.t.size:
         click.echo(transient_line(m))

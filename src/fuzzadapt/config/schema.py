@@ -42,6 +42,40 @@ Direction = Annotated[Literal[1, -1], BeforeValidator(_exactly(1, -1))]
 #: ``[lo, hi]``: TOML writes an array, which a strict tuple would refuse.
 Interval = Annotated[tuple[float, float], Strict(False)]
 
+def _ranged_params(table):
+    """A before-validator of a ``params`` table: an entry may be ``{ value = v, range = [lo, hi] }``
+    (the value the scenario runs with, and the range ``fuzzadapt design`` draws it from: issue 21),
+    taken as its value once the range is checked to be numbers, ``lo < hi``, holding the value."""
+    if not isinstance(table, dict):
+        return table
+
+    def number(x):
+        return type(x) in (int, float) and math.isfinite(x)
+
+    out = {}
+    for name, entry in table.items():
+        if isinstance(entry, dict):
+            if set(entry) != {"value", "range"}:
+                raise ValueError(f"`{name}`: a param with a range is {{ value = ..., range = [low, high] }}, got the "
+                                 f"keys {sorted(entry)}")
+            value, rng = entry["value"], entry["range"]
+            if not number(value):
+                raise ValueError(f"`{name}.value`: must be a finite number, got {value!r}")
+            if not (isinstance(rng, list) and len(rng) == 2 and all(number(r) for r in rng) and rng[0] < rng[1]):
+                raise ValueError(f"`{name}.range`: must be [low, high], two numbers with low < high, got {rng!r}")
+            if not rng[0] <= value <= rng[1]:
+                raise ValueError(f"`{name}.range` = [{rng[0]:g}, {rng[1]:g}] excludes its value {value:g}")
+            entry = float(value)
+        out[name] = entry
+    return out
+
+
+#: ``params = { a = 0.5, m = { value = 1.39, range = [1.2, 1.6] } }``: named numbers the expressions of
+#: a table use (the name rules of :mod:`fuzzadapt.expressions.names`); an entry with a range runs with
+#: its value (:func:`_ranged_params`). Their values are pytree leaves, so a sweep, a draw or a tuning of
+#: ``<section>.params.<name>`` re-uses the compiled loop.
+Params = Annotated[dict[str, float], BeforeValidator(_ranged_params)]
+
 _FACTORY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*:[A-Za-z_][A-Za-z0-9_]*$")
 
 
@@ -91,7 +125,7 @@ class EquationsPlantSpec(PlantSpec):
 
     kind: Literal["equations"]
     states: list[list[str]]
-    params: dict[str, float] = {}
+    params: Params = {}
     F: list[Union[str, float]]
     G: list[list[Union[str, float]]]
     H: list[Union[str, float]] | None = None
@@ -135,12 +169,6 @@ class SinusoidReference(Model):
     omega: Vector = 1.0
     phase: Vector = 0.0
     offset: Vector = 0.0
-
-
-#: ``params = { a = 0.5, w = 2.0 }``: named numbers the expressions of a table use (the name rules
-#: of :mod:`fuzzadapt.expressions.names`). Their values are pytree leaves, so a sweep, a draw or a
-#: tuning of ``<section>.params.<name>`` re-uses the compiled loop.
-Params = dict[str, float]
 
 
 class ExpressionReference(Model):
@@ -238,6 +266,13 @@ class ModificationsSpec(Model):
     zeta_limit: float = Field(math.inf, gt=0)
     limit_aware: bool = False  # issue 18: the law's limit, `limit` or [conditions] u_max (controllers/modifications.py)
     limit: Vector | None = None
+    # issue 17: the hysteresis-switching direction search instead of N(zeta) (controllers/modifications.py)
+    direction_search: Literal["nussbaum", "hysteresis"] = "nussbaum"
+    switch_gain: float = Field(1.0, gt=0)
+    switch_threshold: float = Field(0.5, gt=0)
+    switch_growth: float = Field(2.0, ge=1)
+    switch_dwell: float = Field(1.0, ge=0)
+    switch_initial: Direction = 1
 
 
 class ControllerSpec(Model):

@@ -110,6 +110,8 @@ class ControllerMixin(Structure):
             new[key] = tuple(self.modifications.project(th) for th in new[key])
         if self.has_nussbaum:
             new["zeta"] = self.modifications.limit_zeta(new["zeta"])
+            if self.modifications.search is not None:  # the hysteresis-switching search (modifications.py)
+                new = self.modifications.search.switch(new)
         return new
 
     def _theta_laws(self, theta, psi, S, active):
@@ -145,11 +147,28 @@ class NussbaumGain:
 
     has_nussbaum = True
 
+    def gain_of(self, state):
+        """The gain of (38)/(63): N(zeta), or with the hysteresis-switching search of
+        :mod:`.modifications` (``modifications.search``) the switched gain ``d * switch_gain``."""
+        search = self.modifications.search
+        if search is not None:
+            return search.gain_of(state)
+        return nussbaum(self.nussbaum)(state["zeta"])
+
+    def search_state(self):
+        """The search's own initial state (``{}`` for the paper's Nussbaum gain)."""
+        search = self.modifications.search
+        return {} if search is None else search.initial_state()
+
+    def search_rates(self):
+        """The rates of the search's own state (``{}`` for the paper's Nussbaum gain)."""
+        return {} if self.modifications.search is None else self.modifications.search.rates()
+
     def observe(self, x, xd, state):
-        """:meth:`ControllerMixin.observe` with ``zeta`` and ``N`` = N(zeta)."""
+        """:meth:`ControllerMixin.observe` with ``zeta`` and ``N`` = the gain (:meth:`gain_of`)."""
         info = super().observe(x, xd, state)
         info["zeta"] = state["zeta"]
-        info["N"] = nussbaum(self.nussbaum)(state["zeta"])
+        info["N"] = self.gain_of(state)
         return info
 
     def health_bounds(self):

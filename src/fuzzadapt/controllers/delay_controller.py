@@ -15,7 +15,6 @@ import jax.numpy as jnp
 
 from .._pytree import pytree_dataclass
 from ..errors import ConfigError
-from ..nussbaum import nussbaum
 from .base import (ControllerMixin, NussbaumGain, gain, modifications_field, nussbaum_field, relative_degrees_field,
                    vector_norm, zeta0_field)
 from .laws import check_approximators, sequential_control
@@ -97,12 +96,13 @@ class DelayController(NussbaumGain, ControllerMixin):
             "k0": jnp.zeros(self.p),
             "k2": jnp.zeros(self.p),
             "zeta": self.zeta0,
+            **self.search_state(),
         }
 
     def __call__(self, x, xd, state):
         state = self.held(state)
         S = self.filtered_error(x, xd)
-        N = nussbaum(self.nussbaum)(state["zeta"])
+        N = self.gain_of(state)  # N(zeta), or the switched gain (modifications.search)
         phi = [a.evaluate(x, S, None, self.rule_chunk) for a in self.rho_approximators]
         rho_hat = jnp.stack([f.dot(w) for w, f in zip(state["W"], phi)])
         gain = -N * jnp.ones(self.p)
@@ -124,5 +124,6 @@ class DelayController(NussbaumGain, ControllerMixin):
             "k0": active * self.gamma0 * absS - mods.leak_k0 * state["k0"],
             "k2": active * self.gamma2 * S**2 - mods.leak_k2 * state["k2"],
             "zeta": mods.zeta_rate(searching, b, S, state["zeta"]),
+            **self.search_rates(),
         }
         return v, dstate

@@ -39,6 +39,28 @@
   input gain, so it needs the sign (and a bound) of G, which the Nussbaum laws (38), (63) search
   for and do not know; freezing needs nothing of G, and keeps the paper's laws exactly while the
   command is inside the limit. ``None`` disables it (the paper's laws).
+- ``search`` (issue 17): the direction search. ``None`` (default) is the paper's: the gain is the
+  Nussbaum function N(zeta) of (38)/(63). A :class:`HysteresisSearch` replaces it by a
+  hysteresis-switching search over the two candidate directions: the gain is ``d * switch_gain``
+  with ``d`` in {+1, -1}, zeta (39)/(65) is the monitoring signal, and d flips (and zeta restarts
+  from 0) once zeta reaches the current threshold ``h_k = switch_threshold * switch_growth^k`` after
+  a dwell of at least ``tau_k = switch_dwell * switch_growth^k`` since the k-th switch. This is the
+  hysteresis switching of Middleton, Goodwin, Hill & Mayne ("Design issues in adaptive control",
+  IEEE TAC 33 (1988) 50-58) and Morse, Mayne & Goodwin ("Applications of hysteresis switching in
+  parameter adaptive control", IEEE TAC 37 (1992) 1343-1354) applied to the sign of the
+  high-frequency gain, with the growing thresholds of the switching controllers of Fu & Barmish
+  ("Adaptive stabilization of linear systems via switching control", IEEE TAC 31 (1986)
+  1097-1103) so that a candidate that keeps the monitor below some level ends the search after
+  finitely many switches (the direction search that docs/robustness.md, after Mudgett & Morse
+  1985, listed as not implemented). Why: with N3 and ``zeta_limit`` the bounded search offers the
+  gains N3([0, zeta_limit]) (in [-6.7, 1] for 1.5), a wrong lobe can trap zeta at the limit
+  (the reversed 3 kg run of issue 17), and the lobe of the paper's direction runs at |N| = 6.7,
+  which multiplies every feedback gain (chattering at 1 kHz); the switching search gives both
+  directions the same |gain| and can always leave a wrong direction. The price: the gain is
+  bounded, so it is not a Nussbaum function (its running average stays within +-switch_gain), and
+  Lemma 3's argument does not apply; the finite-switching argument needs a candidate whose
+  monitor stays bounded, i.e. ``switch_gain`` large enough for the plant (measured, not proved,
+  here: docs/robustness.md).
 """
 
 import jax.numpy as jnp
@@ -49,7 +71,72 @@ from .._validate import as_vector, require
 from ..errors import ConfigError
 from ..fuzzy import RuleVector
 
-__all__ = ["Modifications"]
+__all__ = ["Modifications", "HysteresisSearch", "SEARCH_KINDS"]
+
+SEARCH_KINDS = ("nussbaum", "hysteresis")
+
+
+@pytree_dataclass
+class HysteresisSearch:
+    """The hysteresis-switching direction search (module docstring, ``search``): leaves, so a sweep
+    re-uses the compiled loop.
+
+    - ``gain`` (), > 0: the magnitude of the gain that replaces N(zeta) in (38)/(63).
+    - ``threshold`` (), > 0: h_0, the monitor level of the first switch.
+    - ``growth`` (), >= 1: h_k = h_0 growth^k and tau_k = tau_0 growth^k after k switches.
+    - ``dwell`` (), >= 0: tau_0, the least time between two switches.
+    - ``initial`` (), +1 or -1: the first candidate d(0) (+1 gives the gain N3(0) = 1 of zeta0 = 0).
+
+    The controller state gains ``direction`` (d), ``switches`` (k, a float count) and ``since`` (the
+    time since the last switch); :meth:`gain` is the gain, :meth:`switch` the update after each
+    Euler step.
+    """
+
+    gain: jnp.ndarray
+    threshold: jnp.ndarray
+    growth: jnp.ndarray
+    dwell: jnp.ndarray
+    initial: jnp.ndarray
+
+    @classmethod
+    def build(cls, gain=1.0, threshold=0.5, growth=2.0, dwell=1.0, initial=1.0):
+        """Checked values."""
+        require(float(gain) > 0, f"`switch_gain` must be > 0, got {gain}")
+        require(float(threshold) > 0, f"`switch_threshold` must be > 0, got {threshold}")
+        require(float(growth) >= 1, f"`switch_growth` must be >= 1, got {growth}")
+        require(float(dwell) >= 0, f"`switch_dwell` must be >= 0, got {dwell}")
+        require(float(initial) in (1.0, -1.0), f"`switch_initial` must be 1 or -1, got {initial}")
+        return cls(*(jnp.asarray(float(v)) for v in (gain, threshold, growth, dwell, initial)))
+
+    def initial_state(self):
+        """d(0) = ``initial``, no switch yet, no time since it."""
+        return {"direction": self.initial, "switches": jnp.zeros(()), "since": jnp.zeros(())}
+
+    @staticmethod
+    def rates():
+        """The rates of the search's state between switches: only ``since`` moves (at 1 per s)."""
+        return {"direction": jnp.zeros(()), "switches": jnp.zeros(()), "since": jnp.ones(())}
+
+    def gain_of(self, state):
+        """``d * gain``: what replaces N(zeta) in (38)/(63)."""
+        return state["direction"] * self.gain
+
+    def level(self, switches):
+        """``(h_k, tau_k)`` after ``switches`` = k switches."""
+        scale = self.growth ** switches
+        return self.threshold * scale, self.dwell * scale
+
+    def switch(self, state):
+        """The update after an Euler step: where zeta >= h_k and since >= tau_k, d flips, k grows
+        by one, since and zeta restart from 0; otherwise ``state`` unchanged."""
+        h, tau = self.level(state["switches"])
+        flip = (state["zeta"] >= h) & (state["since"] >= tau)
+        new = dict(state)
+        new["direction"] = jnp.where(flip, -state["direction"], state["direction"])
+        new["switches"] = state["switches"] + flip.astype(state["switches"].dtype)
+        new["since"] = jnp.where(flip, 0.0, state["since"])
+        new["zeta"] = jnp.where(flip, 0.0, state["zeta"])
+        return new
 
 
 @pytree_dataclass
@@ -73,6 +160,8 @@ class Modifications:
     - ``limit`` (p,), > 0, optional: limit-aware adaptation (module docstring): the command is
       clipped to ``+-limit`` and channel i's laws (not zeta's) freeze while ``|v_raw_i| > limit_i``.
       ``None``: off (on or off is the structure, the values a leaf).
+    - ``search`` (:class:`HysteresisSearch`, optional): the hysteresis-switching direction search
+      instead of N(zeta) (module docstring). ``None``: the paper's Nussbaum gain.
 
     Static (the structure):
 
@@ -95,6 +184,7 @@ class Modifications:
     theta_bound: float = static(default=float("inf"))
     zeta_limit: float = static(default=float("inf"))
     limit: jnp.ndarray | None = None
+    search: HysteresisSearch | None = None
 
     @classmethod
     def none(cls, p):
@@ -103,10 +193,31 @@ class Modifications:
 
     @classmethod
     def build(cls, p, deadzone=0.0, leak_k0=0.0, leak_k2=0.0, leak_zeta=0.0, zeta_gain=1.0, theta_bound=np.inf,
-              zeta_limit=np.inf, zeta_deadzone=0.0, limit_aware=False, limit=None):
+              zeta_limit=np.inf, zeta_deadzone=0.0, limit_aware=False, limit=None, direction_search="nussbaum",
+              switch_gain=1.0, switch_threshold=0.5, switch_growth=2.0, switch_dwell=1.0, switch_initial=1.0):
         """Checked values, scalars broadcast to the p channels. ``limit_aware = True`` needs the
         ``limit`` (the scenario's builder gives ``[conditions] u_max`` where the table gives none);
-        a ``limit`` without ``limit_aware`` is refused (a limit the law would not use)."""
+        a ``limit`` without ``limit_aware`` is refused (a limit the law would not use).
+        ``direction_search = "hysteresis"`` builds the :class:`HysteresisSearch` of the ``switch_*``
+        values; with the default ``"nussbaum"``, a ``switch_*`` value other than its default is
+        refused (a setting the law would not use), and so is a finite ``zeta_limit`` with the
+        switching search (its monitor must reach the thresholds)."""
+        switches = dict(gain=switch_gain, threshold=switch_threshold, growth=switch_growth, dwell=switch_dwell,
+                        initial=switch_initial)
+        if direction_search not in SEARCH_KINDS:
+            raise ConfigError(f"unknown `direction_search` `{direction_search}`; expected one of {list(SEARCH_KINDS)}")
+        search = None
+        if direction_search == "hysteresis":
+            if float(zeta_limit) != np.inf:
+                raise ConfigError("`zeta_limit` bounds the Nussbaum argument, which `direction_search = "
+                                  "\"hysteresis\"` uses as its monitor: leave `zeta_limit` out (inf)")
+            search = HysteresisSearch.build(**switches)
+        else:
+            defaults = dict(gain=1.0, threshold=0.5, growth=2.0, dwell=1.0, initial=1.0)
+            given = [f"switch_{k}" for k, v in switches.items() if float(v) != defaults[k]]
+            if given:
+                raise ConfigError(f"`modifications.{given[0]}` is given but the law does not use it: set "
+                                  "`modifications.direction_search = \"hysteresis\"`")
         if limit_aware and limit is None:
             raise ConfigError("`modifications.limit_aware = true` needs the actuator's limit: give "
                               "`modifications.limit` or `[conditions] u_max`")
@@ -128,7 +239,8 @@ class Modifications:
         require(float(zeta_deadzone) >= 0, f"`zeta_deadzone` must be >= 0, got {zeta_deadzone}")
         return cls(leak_zeta=jnp.asarray(float(leak_zeta)), zeta_gain=jnp.asarray(float(zeta_gain)),
                    zeta_deadzone=jnp.asarray(float(zeta_deadzone)),
-                   theta_bound=float(theta_bound), zeta_limit=float(zeta_limit), limit=limit, **arrays)
+                   theta_bound=float(theta_bound), zeta_limit=float(zeta_limit), limit=limit, search=search,
+                   **arrays)
 
     def nonsmooth_terms(self):
         """The dead-zones that are on (``deadzone``, ``zeta_deadzone`` > 0), as texts for

@@ -13,7 +13,6 @@ holds the optional robust changes to the laws (all off by default).
 import jax.numpy as jnp
 
 from .._pytree import pytree_dataclass
-from ..nussbaum import nussbaum
 from .base import ControllerMixin, NussbaumGain, gain, modifications_field, nussbaum_field, relative_degrees_field, zeta0_field
 from .laws import sequential_control
 from .modifications import Modifications
@@ -61,13 +60,14 @@ class NussbaumController(NussbaumGain, ControllerMixin):
             "theta": tuple(a.zeros(self.rule_chunk) for a in self.approximators),
             "k0": jnp.zeros(self.p),
             "zeta": self.zeta0,
+            **self.search_state(),
         }
 
     def __call__(self, x, xd, state):
         """Return ``(v, dstate)`` at state ``x`` and desired state ``xd``."""
         state = self.held(state)
         S = self.filtered_error(x, xd)
-        N = nussbaum(self.nussbaum)(state["zeta"])
+        N = self.gain_of(state)  # N(zeta), or the switched gain (modifications.search)
         gain = -N * jnp.ones(self.p)
         mods = self.modifications
         v, b, psi, rho = sequential_control(
@@ -80,5 +80,6 @@ class NussbaumController(NussbaumGain, ControllerMixin):
             "theta": self._theta_laws(state["theta"], psi, S, active),
             "k0": active * self.gamma0 * jnp.abs(S) - mods.leak_k0 * state["k0"],
             "zeta": mods.zeta_rate(searching, b, S, state["zeta"]),
+            **self.search_rates(),
         }
         return v, dstate
