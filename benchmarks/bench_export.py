@@ -11,8 +11,9 @@ Prints, for a scenario (default robot-deadzone: 243 + 81 rules):
 - the float build (``-DFA_REAL_FLOAT``): its step's median and the largest error of its v
   against the double build over the same inputs, relative to max |v|.
 
-With ``--engine``: the experimental compiled closed loop (``fuzzadapt.export.engine``) against
-``summarize`` (JAX) on robot-deadzone and delay-deadzone, µs per closed-loop sample, same run.
+With ``--engine``: the compiled closed loop's metrics run (``fuzzadapt.export.engine.summarize_c``)
+against ``summarize`` (JAX) on robot-deadzone and delay-deadzone, µs per closed-loop sample, same
+run (``bench_engine.py`` times the whole engine: the record path, the NumPy loop, a campaign).
 
 Run:  python benchmarks/bench_export.py [--scenario NAME] [--samples 20000] [--engine]
 """
@@ -95,7 +96,7 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", default="robot-deadzone")
     parser.add_argument("--samples", type=int, default=20000)
-    parser.add_argument("--engine", action="store_true", help="also time the experimental compiled closed loop")
+    parser.add_argument("--engine", action="store_true", help="also time the compiled closed loop's metrics run")
     args = parser.parse_args(argv)
 
     import jax

@@ -438,3 +438,16 @@ def test_a_delay_above_its_declared_bound_fails_the_delay_check():
     assert check_delays_assumption(FunctionDelay(tau, bound=0.8), ts).verdict == "PASS"
     r = check_delays_assumption(FunctionDelay(tau, bound=0.6), ts)
     assert r.verdict == "FAIL" and "exceeds the declared bound tau_max = 0.6" in r.message
+
+
+def test_nussbaum_range_is_na_when_the_hysteresis_search_replaces_n():
+    """With N1 and zeta_limit 1.5 the Nussbaum gain would never be negative (a warning above);
+    the switching search's gain is +-switch_gain whatever zeta does."""
+    from fuzzadapt.check import NA, check_nussbaum_range, nussbaum_warning
+
+    sets = ['controller.nussbaum="N1"', "controller.modifications.zeta_limit=1.5",
+            'controller.modifications.direction_search="hysteresis"', "controller.modifications.switch_gain=3.0"]
+    controller = build(load_scenario("robot-deadzone", sets))[0].controller
+    result = check_nussbaum_range(controller)
+    assert result.verdict == NA and "+-3" in result.message
+    assert nussbaum_warning(controller) is None

@@ -43,8 +43,8 @@ SAMPLES = 10_000
 RTOL = 1e-12
 # in the fast suite: the paper's robot law, sign(S), 10 000 samples; every other scenario is `slow` (the other
 # scenarios of its structure have the same controller values: they differ in the plant, not in the law)
-FAST = ("robot-deadzone",)
-ONLINE_FAST = ("delay-deadzone-robust",)  # checked against OnlineController.step in the fast suite
+FAST = ("robot-deadzone", "robot-deadzone-encoders-1khz")  # the second: an estimator on y, the limit-aware law
+ONLINE_FAST = ("delay-deadzone-robust", "robot-deadzone-encoders-1khz")  # against OnlineController.step, fast
 
 
 def _key(parts):
@@ -107,22 +107,25 @@ def _perturbation(t, n):
 
 
 def jax_reference(first, samples):
-    """``run(parts) -> (t, x, out, final state)`` for the scenarios of ``first``'s structure: a
-    compiled ``lax.scan`` of the online law over ``samples``, each reading x = xd(t) + a fixed
-    perturbation."""
+    """``run(parts) -> (t, measured, out, final state)`` for the scenarios of ``first``'s structure:
+    a compiled ``lax.scan`` of the online law over ``samples``, each reading x = xd(t) + a fixed
+    perturbation (with an estimator, its outputs y: what the law then measures)."""
     ptree, ppack, stree, spack, rdeg, bounds = first._internals()
-    law = law_function(ptree, ppack, stree, spack, rdeg, bounds, "reference")
+    estimator = first.has_estimator
+    law = law_function(ptree, ppack, stree, spack, rdeg, bounds, "reference", estimator)
     n = first.n
+    outputs = jnp.asarray(first.offsets())
 
     @jax.jit
     def one(pflats, sflats):
         leaves = ppack.unpack(pflats)
-        _, reference = jax.tree_util.tree_unflatten(ptree, leaves[:-1])
+        reference = jax.tree_util.tree_unflatten(ptree, leaves[:-1])[1]
         dt = leaves[-1]
 
         def body(s, k):
             t = k.astype(jnp.float64) * dt
             x = desired_at(reference, rdeg, t) + _perturbation(t, n)
+            x = x[outputs] if estimator else x
             out, s = law(pflats, s, jnp.concatenate([x, t[None]]))
             return s, (t, x, out)
 
@@ -165,6 +168,13 @@ def test_the_shipped_scenarios_share_few_structures(parts_of):
     assert keys[_key(parts_of("robot-deadzone"))] > 1
 
 
+def _limit(parts):
+    """The command limit of a limit-aware law (issue 18), or None."""
+    mods = getattr(parts.online.controller, "modifications", None)
+    limit = getattr(mods, "limit", None)
+    return None if limit is None else np.asarray(limit)
+
+
 @pytest.mark.parametrize("name", _scenario_params(FAST))
 def test_the_c_matches_the_law_per_sample(name, compiled, references):
     law = compiled(name)
@@ -174,6 +184,14 @@ def test_the_c_matches_the_law_per_sample(name, compiled, references):
     v, k = law.run(t, x)
     assert k == SAMPLES, f"{name}: the C refused sample {k} (cause {law.verdict.cause})"
     parting = first_parting(v, out[:, :p])
+    limit = _limit(law.parts)
+    if parting is not None and limit is not None:
+        # a limit-aware law switches (clip, freeze) at |v_raw| = limit: the two may part where rounding (XLA's
+        # igamma, exp, lgamma against libm's, ~1e-15) flips one decision, never before the command sits at the limit
+        at = np.abs(out[max(parting - 1, 0):parting + 1, :p])
+        assert np.any(np.isclose(at, limit, rtol=1e-9, atol=0)), \
+            f"{name}: C and JAX part at sample {parting} off the limit: v = {v[parting]} vs {out[parting, :p]}"
+        return
     assert parting is None, f"{name}: C and JAX part at sample {parting}: v = {v[parting]} vs {out[parting, :p]}"
     for c, j in zip(law.state_flats(), final):
         assert np.max(np.abs(c - j)) <= RTOL * max(np.max(np.abs(j)), 1e-300), f"{name}: the final states differ"
@@ -186,12 +204,14 @@ def test_online_controller_step_equals_the_c(name, compiled):
     n = ctrl.n_states
     ts = np.arange(300) * ctrl.dt
     xs = ctrl.desired_state(ts) + 0.1 * np.sin(3.0 * ts[:, None] + np.arange(n))
+    if ctrl.estimator is not None:  # a positions-only rig: the controller reads y, its estimator runs in the law
+        assert law.parts.m == ctrl.n_inputs < n
+        xs = xs[:, list(law.parts.offsets())]
     vj = np.stack([ctrl.step(t, x) for t, x in zip(ts, xs)])
     vc, k = law.run(ts, xs)
     assert k == 300 and first_parting(vc, vj) is None
-    leaves = [np.ravel(a) for a in jax.tree_util.tree_leaves(ctrl.state)]
-    if leaves:
-        np.testing.assert_allclose(law.state_flats()[0], np.concatenate(leaves), rtol=RTOL, atol=0)
+    for c, j in zip(law.state_flats(), ctrl._state):  # the packed state, estimator's included
+        np.testing.assert_allclose(c, np.asarray(j), rtol=RTOL, atol=0)
 
 
 def test_a_refused_sample_leaves_the_state_and_says_why(compiled):
@@ -250,17 +270,3 @@ def test_no_compiler_is_a_clear_error(monkeypatch, tmp_path):
     monkeypatch.setenv("PATH", str(tmp_path))
     with pytest.raises(CompilerNotFoundError, match=r"no C compiler found \(looked for \$CC, cc, gcc and clang"):
         find_compiler()
-
-
-@pytest.mark.slow
-def test_the_experimental_engine_gives_summarize_s_metrics(tmp_path):
-    from fuzzadapt.config import build, load_scenario
-    from fuzzadapt.export.engine import summarize_c
-    from fuzzadapt.simulation import summary
-
-    loop, x0 = build(load_scenario("robot-deadzone"))
-    mc = summarize_c(loop, x0, t_final=0.5, dt=1e-4, directory=tmp_path)
-    mj = summary.summarize(loop, x0, t_final=0.5, dt=1e-4)
-    assert mc["message"] == mj["message"] == "completed"
-    for k in ("iae", "ise", "itae", "max_e", "rms_e", "max_v", "tv", "energy", "zeta_final"):
-        np.testing.assert_allclose(mc[k], mj[k], rtol=1e-12, atol=0, err_msg=k)

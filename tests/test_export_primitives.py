@@ -88,3 +88,29 @@ def test_primitives_translate_as_jax_computes_them(compiled, x, i):
     np.testing.assert_allclose(got, want, rtol=1e-14, atol=1e-14)
     for construct in ("for (;;)", "if (", "scan over 5", "while"):
         assert construct in text
+
+
+def test_incomplete_gamma_translates_as_xla_computes_it(tmp_path):
+    """``igamma`` (the estimators' exact discretisation, jax.scipy.special.gammainc) and ``igammac``
+    of traced arguments, both branches (series and continued fraction), the edges included."""
+    def f(a, x):
+        return jnp.concatenate([jax.scipy.special.gammainc(a, x), jax.scipy.special.gammaincc(a, x)])
+
+    a = np.array([1.0, 2.0, 3.0, 0.5, 7.5, 2.0, 4.0, 1.0, 3.0, 2.5])
+    x = np.array([1e-4, 0.01, 0.5, 3.0, 0.1, 10.0, 50.0, 0.0, 700.0, 2.5])
+    closed = jax.make_jaxpr(f)(jnp.asarray(a), jnp.asarray(x))
+    statics, helpers = {}, set()
+    body, _ = c_function("fa_t_gamma", closed, [("a", np.dtype(np.float64), 10), ("x", np.dtype(np.float64), 10)],
+                         [("out", np.dtype(np.float64), 20)], part="test function", prefix="fa_t", statics=statics,
+                         helpers=helpers, doc="the incomplete gamma functions")
+    assert "fa_igamma" in helpers
+    text = "\n".join(["#include <math.h>", "#include <stdint.h>", "#include <string.h>", "typedef double fa_real;",
+                      "#define FA_M(fn) fn", "#define FA_C(x) ((fa_real)(x))"]
+                     + [HELPERS[h] for h in sorted(helpers)] + [d for _, d in statics.values()] + [body]
+                     + ["void fa_t_entry(const double *a, const double *x, double *out);",
+                        "void fa_t_entry(const double *a, const double *x, double *out) { fa_t_gamma(a, x, out); }"])
+    lib = ctypes.CDLL(str(compile_shared({"gamma.c": text}, directory=tmp_path)[0]))
+    out = np.zeros(20)
+    lib.fa_t_entry(a.ctypes.data_as(ctypes.c_void_p), x.ctypes.data_as(ctypes.c_void_p),
+                   out.ctypes.data_as(ctypes.c_void_p))
+    np.testing.assert_allclose(out, np.asarray(f(jnp.asarray(a), jnp.asarray(x))), rtol=5e-14, atol=1e-300)

@@ -163,9 +163,15 @@ def settings(spec):
     c, a, r = spec.controller, spec.actuator, spec.reference
     assert c.nussbaum == "N3" and c.robust == "sign"
     mods = c.modifications.model_dump()
-    assert mods == dict(deadzone=0.0, leak_k0=0.0, leak_k2=0.0, leak_zeta=0.0, zeta_gain=1.0, zeta_deadzone=0.0,
-                        theta_bound=math.inf, zeta_limit=math.inf, limit_aware=False,
-                            limit=None), "the reference implements the paper's laws only"
+    # the reference implements the paper's laws only: every modification at its default (off), and
+    # those that it would otherwise have to implement named
+    assert mods == type(c.modifications)().model_dump(), "the reference implements the paper's laws only"
+    assert {k: mods[k] for k in ("deadzone", "leak_k0", "leak_k2", "leak_zeta", "zeta_gain", "zeta_deadzone",
+                                 "theta_bound", "zeta_limit", "k0_bound", "limit_aware", "limit",
+                                 "direction_search")} == dict(
+        deadzone=0.0, leak_k0=0.0, leak_k2=0.0, leak_zeta=0.0, zeta_gain=1.0, zeta_deadzone=0.0,
+        theta_bound=math.inf, zeta_limit=math.inf, k0_bound=math.inf, limit_aware=False, limit=None,
+        direction_search="nussbaum")
     assert a.kind == "dead-zone"
     return dict(
         lam=vec(c.lam), k1=vec(c.k1), gamma1=vec(c.gamma1), gamma0=vec(c.gamma0), sigma=vec(c.sigma),

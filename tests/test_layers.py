@@ -16,8 +16,8 @@ LAYERS = [
     ("simulation", ["simulation"]),
     ("configuration", ["config", "runner"]),
     ("results", ["metrics", "claims", "report", "plotting", "provenance", "paired", "tables", "citation"]),
-    ("workflows", ["run_folder", "reproduce", "sensitivity", "study", "long_runs", "online", "interop", "check", "campaign",
-                   "sweep", "tune", "compare", "export", "measurement_study"]),
+    ("workflows", ["run_folder", "reproduce", "sensitivity", "study", "long_runs", "recommended", "online", "interop", "check", "campaign",
+                   "sweep", "tune", "compare", "export", "measurement_study", "design"]),
     ("command line", ["cli", "__init__", "__main__"]),
 ]
 LEVEL = {name: i for i, (_, names) in enumerate(LAYERS) for name in names}

@@ -208,3 +208,18 @@ def test_citation_cff_names_this_version_and_the_paper():
     assert [a["family-names"] for a in paper["authors"]] == ["Boulkroune", "M'Saad", "Chekireb"]
     assert (str(paper["volume"]), f"{paper['start']}--{paper['end']}", str(paper["year"])) == (
         fields["volume"], fields["pages"], fields["year"])
+
+
+def test_a_region_whose_name_begins_another_is_told_apart(tmp_path):
+    from fuzzadapt.report import check_regions, fill_regions
+
+    doc = tmp_path / "page.md"
+    doc.write_text("<!-- generated: t-1khz-ablation (by x) -->\nold b\n<!-- end: t-1khz-ablation -->\n"
+                   "<!-- generated: t-1khz -->\nold a\n<!-- end: t-1khz -->\n")
+    check_regions(doc, ["t-1khz", "t-1khz-ablation"])
+    fill_regions(doc, {"t-1khz": ["new a"]})
+    assert doc.read_text() == ("<!-- generated: t-1khz-ablation (by x) -->\nold b\n<!-- end: t-1khz-ablation -->\n"
+                               "<!-- generated: t-1khz -->\nnew a\n<!-- end: t-1khz -->\n")
+    doc.write_text("<!-- generated: t-1khz-ablation -->\nb\n<!-- end: t-1khz-ablation -->\n")
+    with pytest.raises(ConfigError, match="no generated region `t-1khz`"):
+        check_regions(doc, ["t-1khz"])

@@ -370,7 +370,7 @@ static void fa_robot_deadzone_law(const fa_real *p_f64, const fa_real *s_f64, co
     fa_real v136[2];  /* 384 stack */
     v136[0] = v133;
     v136[1] = v52;
-    /* controllers/modifications.py:169 (Modifications.active) */
+    /* controllers/modifications.py:315 (Modifications.active) */
     fa_real v138[2];  /* 386 abs */
     for (int i0 = 0; i0 < 2; ++i0) {
         v138[i0] = FA_M(fabs)(v9[i0]);
@@ -379,7 +379,7 @@ static void fa_robot_deadzone_law(const fa_real *p_f64, const fa_real *s_f64, co
     for (int i0 = 0; i0 < 2; ++i0) {
         v141[i0] = ((fa_real)((uint8_t)(v138[i0] > p_f64[i0 + 30])));
     }
-    /* controllers/base.py:119 (ControllerMixin._theta_laws.<locals>.<genexpr>) */
+    /* controllers/base.py:138 (ControllerMixin._theta_laws.<locals>.<genexpr>) */
     fa_real v142 = (-p_f64[8]);  /* 394 neg */
     fa_real v143 = (v142 * p_f64[4]);  /* 397 mul */
     fa_real v144 = FA_M(fabs)(v9[0]);  /* 400 abs */
@@ -390,7 +390,7 @@ static void fa_robot_deadzone_law(const fa_real *p_f64, const fa_real *s_f64, co
     fa_real v185 = FA_M(fabs)(v9[1]);  /* 453 abs */
     fa_real v186 = (v184 * v185);  /* 454 mul */
     fa_real v187 = (p_f64[5] * v9[1]);  /* 459 mul */
-    /* controllers/modifications.py:157 (Modifications.zeta_rate) */
+    /* controllers/modifications.py:297 (Modifications.zeta_rate) */
     fa_real v209 = FA_C(0.0);  /* 485 reduce_sum */
     for (int i0 = 0; i0 < 2; ++i0) {
         v209 = v209 + (((v141[i0] * ((fa_real)((uint8_t)(v138[i0] > p_f64[38])))) * v136[i0]) * v9[i0]);
@@ -398,7 +398,7 @@ static void fa_robot_deadzone_law(const fa_real *p_f64, const fa_real *s_f64, co
     fa_real v210 = (p_f64[37] * v209);  /* 486 mul */
     fa_real v211 = (p_f64[36] * s_f64[326]);  /* 487 mul */
     fa_real v212 = (v210 - v211);  /* 488 sub */
-    /* controllers/base.py:108 (ControllerMixin.advance.<locals>.<lambda>) */
+    /* controllers/base.py:116 (ControllerMixin.advance.<locals>.<lambda>) */
     fa_real v239 = (p_f64[47] * v212);  /* 515 mul */
     fa_real v240 = (s_f64[326] + v239);  /* 516 add */
     /* simulation/divergence.py:91 (_within) */
@@ -488,55 +488,55 @@ static void fa_robot_deadzone_law(const fa_real *p_f64, const fa_real *s_f64, co
     uint8_t v295 = (v290 ? 0 : v276);  /* 622.0 select_n */
     /* simulation/divergence.py:98 (_leaves_finite) */
     /* v296: written into next_f64 */  /* 624 concatenate */
-    /* with controllers/base.py:108 (ControllerMixin.advance.<locals>.<lambda>); controllers/nussbaum_controller.py:81 (NussbaumController.__call__) */
+    /* with controllers/base.py:116 (ControllerMixin.advance.<locals>.<lambda>); controllers/nussbaum_controller.py:81 (NussbaumController.__call__) */
     for (int i0 = 0; i0 < 2; ++i0) {
         next_f64[i0] = (s_f64[i0] + (p_f64[47] * (((v141[i0] * p_f64[i0 + 6]) * v138[i0]) - (p_f64[i0 + 32] * s_f64[i0]))));
     }
-    /* with controllers/base.py:108 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* with controllers/base.py:116 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next_f64[i0 + 2] = (s_f64[i0 + 2] + (p_f64[47] * (v141[0] * ((v145 * s_f64[i0 + 2]) + (v146 * v71[i0])))));
     }
-    /* with controllers/base.py:108 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* with controllers/base.py:116 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next_f64[i0 + 29] = (s_f64[i0 + 29] + (p_f64[47] * (v141[0] * ((v145 * s_f64[i0 + 29]) + (v146 * v76[i0])))));
     }
-    /* with controllers/base.py:108 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* with controllers/base.py:116 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next_f64[i0 + 56] = (s_f64[i0 + 56] + (p_f64[47] * (v141[0] * ((v145 * s_f64[i0 + 56]) + (v146 * v81[i0])))));
     }
-    /* with controllers/base.py:108 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* with controllers/base.py:116 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next_f64[i0 + 83] = (s_f64[i0 + 83] + (p_f64[47] * (v141[0] * ((v145 * s_f64[i0 + 83]) + (v146 * v86[i0])))));
     }
-    /* with controllers/base.py:108 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* with controllers/base.py:116 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next_f64[i0 + 110] = (s_f64[i0 + 110] + (p_f64[47] * (v141[0] * ((v145 * s_f64[i0 + 110]) + (v146 * v91[i0])))));
     }
-    /* with controllers/base.py:108 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* with controllers/base.py:116 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next_f64[i0 + 137] = (s_f64[i0 + 137] + (p_f64[47] * (v141[0] * ((v145 * s_f64[i0 + 137]) + (v146 * v96[i0])))));
     }
-    /* with controllers/base.py:108 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* with controllers/base.py:116 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next_f64[i0 + 164] = (s_f64[i0 + 164] + (p_f64[47] * (v141[0] * ((v145 * s_f64[i0 + 164]) + (v146 * v101[i0])))));
     }
-    /* with controllers/base.py:108 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* with controllers/base.py:116 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next_f64[i0 + 191] = (s_f64[i0 + 191] + (p_f64[47] * (v141[0] * ((v145 * s_f64[i0 + 191]) + (v146 * v106[i0])))));
     }
-    /* with controllers/base.py:108 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* with controllers/base.py:116 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next_f64[i0 + 218] = (s_f64[i0 + 218] + (p_f64[47] * (v141[0] * ((v145 * s_f64[i0 + 218]) + (v146 * v111[i0])))));
     }
-    /* with controllers/base.py:108 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* with controllers/base.py:116 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next_f64[i0 + 245] = (s_f64[i0 + 245] + (p_f64[47] * (v141[1] * ((v186 * s_f64[i0 + 245]) + (v187 * v34[i0])))));
     }
-    /* with controllers/base.py:108 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* with controllers/base.py:116 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next_f64[i0 + 272] = (s_f64[i0 + 272] + (p_f64[47] * (v141[1] * ((v186 * s_f64[i0 + 272]) + (v187 * v38[i0])))));
     }
-    /* with controllers/base.py:108 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* with controllers/base.py:116 (ControllerMixin.advance.<locals>.<lambda>); controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next_f64[i0 + 299] = (s_f64[i0 + 299] + (p_f64[47] * (v141[1] * ((v186 * s_f64[i0 + 299]) + (v187 * v42[i0])))));
     }
@@ -564,19 +564,19 @@ static void fa_robot_deadzone_law(const fa_real *p_f64, const fa_real *s_f64, co
     int64_t v311 = (v308 ? v293 : v304);  /* 643.1 select_n */
     fa_real v312 = (v308 ? v294 : v305);  /* 644.0 select_n */
     uint8_t v313 = (v308 ? v295 : v306);  /* 645.0 select_n */
-    /* online/law.py:99 (law_function.<locals>.law.<locals>.<listcomp>) */
+    /* online/law.py:133 (law_function.<locals>.law.<locals>.<listcomp>) */
     fa_real v314 = ((fa_real)v309);  /* 646 convert_element_type */
     fa_real v315 = ((fa_real)v310);  /* 647 convert_element_type */
     fa_real v316 = ((fa_real)v311);  /* 648 convert_element_type */
     fa_real v317 = ((fa_real)v313);  /* 649 convert_element_type */
-    /* online/law.py:99 (law_function.<locals>.law) */
+    /* online/law.py:133 (law_function.<locals>.law) */
     fa_real v318[5];  /* 650 stack */
     v318[0] = v314;
     v318[1] = v315;
     v318[2] = v316;
     v318[3] = v312;
     v318[4] = v317;
-    /* online/law.py:100 (law_function.<locals>.law) */
+    /* online/law.py:134 (law_function.<locals>.law) */
     /* v319: written into out */  /* 651 concatenate */
     for (int i0 = 0; i0 < 2; ++i0) {
         out[i0] = v135[i0];
@@ -634,7 +634,7 @@ int fa_robot_deadzone_step_yd_verdict(fa_robot_deadzone_state *state, const fa_r
     fa_real out[7];
     fa_robot_deadzone_state next;
     int status;
-    memcpy(inp, x, 4 * sizeof *inp);
+    memcpy(inp, x, 4 * sizeof *inp);  /* the state x */
     memcpy(inp + 4, xd, 4 * sizeof *inp);
     fa_robot_deadzone_law(params->f64, state->f64, inp, out, next.f64);
     status = (int)out[2];

@@ -19,6 +19,7 @@ typedef double fa_real;
 
 #define FA_ROBOT_DEADZONE_N_STATES 4  /* n: entries of x (and of xd), y_i and its derivatives per output */
 #define FA_ROBOT_DEADZONE_N_INPUTS 2  /* p: entries of v */
+#define FA_ROBOT_DEADZONE_N_MEASURED 4  /* entries of what a step reads: x, the state */
 #define FA_ROBOT_DEADZONE_OUTPUT_OFFSETS {0, 2}  /* where y_i sits in x (an initializer) */
 #define FA_ROBOT_DEADZONE_STATE_BOUND 1000000.0  /* |x_j| beyond it: FA_ROBOT_DEADZONE_STATE */
 #define FA_ROBOT_DEADZONE_CONTROL_BOUND 1000000000.0  /* |v_i| beyond it: FA_ROBOT_DEADZONE_CONTROL */

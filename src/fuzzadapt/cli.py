@@ -69,9 +69,12 @@ def list_cmd():
 @click.option("--window", default=None, metavar="T0,T1",
               help="The metrics window in seconds: max|e|, RMS and chattering of the summary line over [T0, T1], "
                    "and the figure drawn over it (default: max|e| over [min(5, T/2), T], the whole run drawn).")
+@click.option("--engine", type=click.Choice(["jax", "c"]), default="jax", show_default=True,
+              help="The simulation engine: JAX, or the closed loop compiled to C (needs a C compiler; the same "
+                   "record, figure and metrics, several times faster; docs/export.md).")
 @_figure_options
 @_bad_input
-def run(scenario, out, t_final, dt, overrides, figure, force, window, formats, dpi):
+def run(scenario, out, t_final, dt, overrides, figure, force, window, formats, dpi, engine):
     """Simulate SCENARIO (a shipped name or a TOML file) and write its CSV, figure, resolved scenario
     and manifest. Before it starts it says which tables came from a base of another plant kind,
     and warns of a sample period too long for the run, a zeta interval on which N(zeta) has one
@@ -85,7 +88,7 @@ def run(scenario, out, t_final, dt, overrides, figure, force, window, formats, d
     span = parse_window(window) if window is not None else None
     outcome = run_to_folder(scenario, out, t_final=t_final, dt=dt, overrides=overrides, figure=figure, force=force,
                             say=lambda kind, text: click.echo(f"fuzzadapt: {kind}: {text}", err=True),
-                            window=span, files=files)
+                            window=span, files=files, engine=engine)
     spec, result = outcome.scenario, outcome.result
     m = paper_metrics(result)
     summary = f"{spec.name}: {result.message}"
@@ -263,6 +266,37 @@ def long_runs(out, horizon, workers, docs):
 
 
 @cli.command()
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("recommended"), show_default=True,
+              help="One campaign folder per spec (resumed: finished runs are kept).")
+@click.option("--batch", type=int, default=64, show_default=True, help="vmap B runs of one structure at a time.")
+@click.option("--horizon", type=float, default=None, help="Override the specs' 120 s (a screening; the table says so).")
+@click.option("--docs", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Rewrite the `targets-1khz` and `ablation-1khz` regions of this file (docs/robustness.md).")
+def recommended(out, batch, horizon, docs):
+    """Issue 17's targets: the shipped recommended-* specs (the 1 kHz recommendations, 64 draws x both
+    directions, noise 1e-3) on the batched engine: recommended.json and recommended.md."""
+    from .io import write_json, write_text
+    from .recommended import ablation_rows, ablation_table, recommended_rows, recommended_table
+    from .report import fill_regions
+
+    if horizon is not None and not horizon > 0:
+        raise click.BadParameter(f"must be > 0, got {horizon}", param_hint="--horizon")
+    _check_docs(docs, ("targets-1khz", "ablation-1khz"))
+    rows = recommended_rows(out, batch=batch, horizon=horizon)
+    ablation = ablation_rows(out, batch=batch)
+    tables = {"targets-1khz": recommended_table(rows), "ablation-1khz": ablation_table(ablation)}
+    write_json(out / "recommended.json", {"rows": rows, "ablation": ablation})
+    write_text(out / "recommended.md", "# The 1 kHz recommendations against issue 17's targets\n\n"
+               + "\n".join(tables["targets-1khz"]) + "\n\n## Each change (20 s screening)\n\n"
+               + "\n".join(tables["ablation-1khz"]) + "\n")
+    met = sum(r["target_met"] for r in rows)
+    click.echo(f"{met} of {len(rows)} targets met; wrote {out}/recommended.md, recommended.json")
+    if docs is not None:
+        fill_regions(docs, tables)
+        click.echo(f"rewrote the targets-1khz and ablation-1khz tables of {docs}")
+
+
+@cli.command()
 @click.argument("spec")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("sweep"), show_default=True,
               help="Folder for sweep.parquet, sweep.json, sweep.md and its figures.")
@@ -272,9 +306,12 @@ def long_runs(out, horizon, workers, docs):
 @click.option("--quick", is_flag=True, help="A small version: 2 values per grid axis, 3 draws, 2 s.")
 @click.option("--force", is_flag=True, help="Replace a campaign of another spec in --out.")
 @click.option("--plot", default=None, metavar="X,Y", help="The two varied values of the bounded/diverged map.")
+@click.option("--engine", type=click.Choice(["jax", "c"]), default="jax", show_default=True,
+              help="What computes each run: JAX, or the closed loop compiled to C (needs a C compiler; one build "
+                   "per structure in each process; not with --batch).")
 @_figure_options
 @_bad_input
-def sweep(spec, out, workers, batch, dask, quick, force, plot, formats, dpi):
+def sweep(spec, out, workers, batch, dask, quick, force, plot, formats, dpi, engine):
     """Run (or resume) the campaign SPEC (a file or a shipped spec): a table of every run's metrics,
     sweep.md and figures. Re-running the same command computes only the missing runs."""
     from .campaign import load_spec, quick_spec, run as run_campaign
@@ -289,7 +326,7 @@ def sweep(spec, out, workers, batch, dask, quick, force, plot, formats, dpi):
         campaign = quick_spec(campaign)
     axes = _plot_axes(plot, campaign)
     started = now()
-    frame = run_campaign(campaign, out, workers=workers, batch=batch, dask=dask, force=force)
+    frame = run_campaign(campaign, out, workers=workers, batch=batch, dask=dask, force=force, compute=engine)
     figures, drawn = [], []
     if len(axes) == 2:
         drawn += save_figure(sweep_map(frame, *axes), out / "sweep-map.png", files=files_of)
@@ -325,9 +362,12 @@ def sweep(spec, out, workers, batch, dask, quick, force, plot, formats, dpi):
               help="Optuna storage for the trials (default sqlite:///OUT/tune.db), e.g. a shared database.")
 @click.option("--quick", is_flag=True, help="A small version: 2 s runs, 2 draws, 8 candidates (3 gradient steps).")
 @click.option("--force", is_flag=True, help="Replace a tuning of another spec in the storage.")
+@click.option("--engine", type=click.Choice(["jax", "c"]), default="jax", show_default=True,
+              help="What computes CMA-ES's runs: JAX, or the closed loop compiled to C (needs a C compiler); "
+                   "--method gradient is JAX's.")
 @_figure_options
 @_bad_input
-def tune(spec, out, trials, method, workers, batch, dask, storage, quick, force, formats, dpi):
+def tune(spec, out, trials, method, workers, batch, dask, storage, quick, force, formats, dpi, engine):
     """Tune the values SPEC names (a file or a shipped spec) over its training conditions, then
     validate on held-out ones: tune.md compares the tuned values with the base on every held-out
     run, per metric and per grid group (medians, per-run ratios, Wilcoxon signed-rank test).
@@ -339,7 +379,7 @@ def tune(spec, out, trials, method, workers, batch, dask, storage, quick, force,
     files_of = figure_files(formats, dpi)
     started = now()
     result = run_tuning(load_tune_spec(spec), out, trials=trials, method=method, workers=workers, batch=batch,
-                        dask=dask, storage=storage, force=force, quick=quick, figures=files_of)
+                        dask=dask, storage=storage, force=force, quick=quick, figures=files_of, compute=engine)
     f = result.facts
     if result.best is None:
         click.echo(f"no trial of {f['trials']} succeeded (see {out}/tune.md, trials.parquet)")
@@ -356,6 +396,34 @@ def tune(spec, out, trials, method, workers, batch, dask, storage, quick, force,
     if failure is not None:
         click.echo(failure)
         sys.exit(1)
+
+
+@cli.command()
+@click.argument("plant")
+@click.option("--dt", type=float, default=1.0e-3, show_default=True, help="Sample period of the controller [s].")
+@click.option("--budget", default="3m", show_default=True, help="Tuning budget: 3m, 90s, 180 (seconds).")
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("design"), show_default=True,
+              help="Folder for designed.toml and design.md.")
+@click.option("--docs", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Also fill the region design-<name> of this Markdown file (e.g. docs/design.md).")
+@click.option("--compare", multiple=True, metavar="SCENARIO",
+              help="A hand-tuned configuration (shipped name or file) validated alongside (repeatable).")
+@click.option("--workers", type=int, default=2, show_default=True, help="Processes of the campaign engine.")
+@click.option("--batch", type=int, default=None, help="vmap B runs of one structure at a time instead.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the draws and of CMA-ES.")
+@click.option("--quick", is_flag=True, help="A few short runs and one generation: a first look (and the tests).")
+@click.option("--force", is_flag=True, help="Replace an earlier designed.toml / design.md in --out.")
+@_bad_input
+def design(plant, dt, budget, out, docs, compare, workers, batch, seed, quick, force):
+    """Design controller 1 for PLANT (a scenario file; [controller] may be left out): check, ranges,
+    preset, CMA-ES tuning within the budget, validation on held-out draws (docs/design.md). Exit 1
+    when the plant fails the check or no candidate passes validation."""
+    from .design.command import design_command
+
+    code = design_command(plant, dt=dt, budget=budget, out=out, docs=docs, workers=workers, batch=batch,
+                          compare=compare, force=force, quick=quick, seed=seed, echo=click.echo)
+    if code:
+        sys.exit(code)
 
 
 def _plot_axes(plot, campaign):

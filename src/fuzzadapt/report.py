@@ -250,9 +250,18 @@ def check_regions(docs, regions):
         raise ConfigError(f"--docs: `{docs}` is not a file")
     text = path.read_text()
     for name in regions:
-        if f"<!-- generated: {name}" not in text or f"<!-- end: {name} -->" not in text:
+        if not _region_pattern(name).search(text):
             raise ConfigError(f"--docs: `{docs}` has no generated region `{name}` (<!-- generated: {name} --> ... "
                               f"<!-- end: {name} -->)")
+
+
+def _region_pattern(name):
+    """The generated region ``name``: its opening marker (the name followed by a space or the
+    marker's end, so that ``a`` is not ``a-b``), its body and its closing marker."""
+    import re
+
+    return re.compile(rf"(<!-- generated: {re.escape(name)}(?=\s|-->)[^>]*-->\n)(.*?)(<!-- end: {re.escape(name)} -->)",
+                      re.S)
 
 
 def fill_regions(path, regions):
@@ -262,14 +271,13 @@ def fill_regions(path, regions):
     A region named here but missing from the file is a :class:`ConfigError`; the file is
     rewritten atomically.
     """
-    import re
     from pathlib import Path
 
     from .errors import ConfigError
 
     text = Path(path).read_text()
     for name, lines in regions.items():
-        pattern = re.compile(rf"(<!-- generated: {re.escape(name)}\b[^>]*-->\n)(.*?)(<!-- end: {re.escape(name)} -->)", re.S)
+        pattern = _region_pattern(name)
         if not pattern.search(text):
             raise ConfigError(f"{path}: no generated region `{name}` (<!-- generated: {name} --> ... <!-- end: {name} -->)")
         body = "\n".join(lines) + "\n"

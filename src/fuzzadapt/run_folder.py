@@ -112,18 +112,22 @@ def prepare_run(source, out, *, t_final=None, dt=None, overrides=(), force=False
 
 
 def run_to_folder(source, out, *, t_final=None, dt=None, overrides=(), figure="auto", force=False, say=print,
-                  window=None, files=None):
+                  window=None, files=None, engine="jax"):
     """Run ``source`` (a shipped name or a file) with the ``--set`` ``overrides`` into ``out``;
     ``say(kind, text)`` receives the opening notes and warnings (``kind`` "note" or "warning").
     The in-loop metrics judge errors over ``window`` (``(t0, t1)``, default ``[min(5, t_final /
     2), t_final]``; with a window given, the figure shows that span only) and the control from 0.5 s
     on (the paper's panels); ``files`` the figure's formats and dpi
-    (:class:`~fuzzadapt.plotting.FigureFiles`, default PNG). Returns a :class:`RunOutcome`."""
+    (:class:`~fuzzadapt.plotting.FigureFiles`, default PNG). ``engine``: ``"jax"`` (default) or
+    ``"c"``, the compiled C engine (:func:`fuzzadapt.export.engine.simulate_c`, the same record and
+    metrics). Returns a :class:`RunOutcome`."""
     from .io import write_json
     from .provenance import manifest, now
     from .reproduce import write_run
+    from .export.engine import check_engine, simulate_c
     from .simulation import simulate
 
+    simulate = simulate_c if check_engine(engine) == "c" else simulate
     scenario, resolved, loop, x0, run, _ = prepare_run(source, out, t_final=t_final, dt=dt, overrides=overrides,
                                                        force=force, window=window, files=files)
     notes, warnings = opening_lines(source, scenario, loop, x0, run["t_final"], run["dt"])

@@ -94,14 +94,16 @@ def _row(spec, r, key, metrics):
     return row | metrics
 
 
-def run(spec, out=None, *, workers=None, batch=None, dask=None, force=False, quick=False, progress=True):
+def run(spec, out=None, *, workers=None, batch=None, dask=None, force=False, quick=False, progress=True,
+        compute="jax"):
     """Run (or resume) a campaign; returns its table (a pandas DataFrame, one row per run).
 
     ``spec``: a spec file, a shipped spec's name, or a dict. ``out``: the folder for
     ``sweep.parquet`` and ``sweep.json`` (None: nothing is written). ``workers`` processes (default
     one per core; 1 runs in this process), or ``batch`` runs ``vmap``ped at a time, or ``dask`` (a
     scheduler address or ``"local"``). A folder holding another campaign is refused unless
-    ``force``. Every run is checked before anything is computed or written.
+    ``force``. Every run is checked before anything is computed or written. ``compute``: ``"jax"``
+    (default) or ``"c"``, each run on the compiled C engine (``fuzzadapt sweep --engine c``).
     """
     import pandas as pd
     from tqdm.auto import tqdm
@@ -112,8 +114,14 @@ def run(spec, out=None, *, workers=None, batch=None, dask=None, force=False, qui
     settings, runs, keys = plan(spec)
     store = Store(out, spec, force) if out is not None else None
     done = store.check() if store is not None else {}
-    engine = make_engine(workers, batch, dask)
+    engine = make_engine(workers, batch, dask, compute)
     first = prepare(settings[runs[0].case], runs[0].values) if runs else None
+    if compute == "c" and first is not None:  # translated and built before anything is written
+        from ..export.engine import prebuild
+
+        case = settings[runs[0].case]
+        prebuild(first[0], first[1], t_final=first[2]["t_final"], dt=first[2]["dt"], record_dt=first[2]["record_dt"],
+                 window=case.window, control_from=case.control_from, band=case.band)
     units = table_units(first[0], first[3]) if first else {}
     identity = ("index", "grid_index", "sample", "key", "seed", "case") + tuple(
         column for case in spec.cases for column, _ in case.labels)

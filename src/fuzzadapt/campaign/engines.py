@@ -12,6 +12,8 @@ run's case: its base tables, horizon, dt, window) and yields ``(index, row)`` as
 any order). Inline, processes and Dask run the same function on each run and give the same rows
 bit for bit; batched runs give the same numbers to rounding (measured within 1e-13 on a smooth
 law; on a switching law a rounding difference can flip a decision, docs/campaigns.md).
+``make_engine(..., compute="c")`` (``--engine c``) has inline, processes and Dask compute each run
+with the compiled C engine (:func:`evaluate_c`; docs/export.md), one build per structure and process.
 
 The worker processes that :class:`Processes` and a local Dask cluster start keep their compiled
 loops in JAX's persistent compilation cache (:func:`compilation_cache_dir`), so the next campaign's
@@ -27,7 +29,7 @@ from ..errors import ConfigError
 from .runs import evaluate, evaluate_batch, prepare
 from .spec_model import check_horizon_workers
 
-__all__ = ["Inline", "Processes", "Batched", "Dask", "make_engine", "compilation_cache_dir"]
+__all__ = ["Inline", "Processes", "Batched", "Dask", "make_engine", "compilation_cache_dir", "evaluate_c"]
 
 
 def compilation_cache_dir():
@@ -52,19 +54,36 @@ def _worker_init(cache_dir):
         jax.config.update("jax_compilation_cache_dir", cache_dir)
 
 
-def _evaluate_job(job):
+def evaluate_c(settings, values):
+    """:func:`.runs.evaluate` on the compiled C engine (:func:`fuzzadapt.export.engine.summarize_c`:
+    the same metrics; one build per structure in each process)."""
+    import time
+
+    import fuzzadapt  # noqa: F401  (float64 in a worker)
+    from ..export.engine import summarize_c
+    from .runs import row_of
+
+    start = time.perf_counter()
+    loop, x0, run, _, _ = prepare(settings, values)
+    metrics = summarize_c(loop, x0, t_final=run["t_final"], dt=run["dt"], record_dt=run["record_dt"],
+                          window=settings.window, control_from=settings.control_from, band=settings.band)
+    return row_of(values, metrics, time.perf_counter() - start, run)
+
+
+def _evaluate_job(job, compute="jax"):
     index, settings, values = job
-    return index, evaluate(settings, values)
+    return index, (evaluate_c if compute == "c" else evaluate)(settings, values)
 
 
 class Inline:
     """One run after another, in this process."""
 
     name = "sequential (in-process)"
+    compute = "jax"
 
     def map(self, jobs):
         for job in jobs:
-            yield _evaluate_job(job)
+            yield _evaluate_job(job, self.compute)
 
     def close(self):
         pass
@@ -73,6 +92,8 @@ class Inline:
 class Processes:
     """``workers`` spawned processes, one run each at a time. The pool lives until :meth:`close`,
     so successive maps (a tuning's generations) reuse its processes and what they compiled."""
+
+    compute = "jax"
 
     def __init__(self, workers):
         self.workers = workers
@@ -86,7 +107,7 @@ class Processes:
             ctx = multiprocessing.get_context("spawn")
             self.pool = cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx, initializer=_worker_init,
                                                initargs=(compilation_cache_dir(),))
-        futures = [self.pool.submit(_evaluate_job, job) for job in jobs]
+        futures = [self.pool.submit(_evaluate_job, job, self.compute) for job in jobs]
         try:
             for future in cf.as_completed(futures):
                 yield future.result()
@@ -143,6 +164,8 @@ class Batched:
 class Dask:
     """Runs submitted to a Dask distributed scheduler (``address``) or a ``LocalCluster``."""
 
+    compute = "jax"
+
     def __init__(self, address, workers=None, timeout=5):
         try:
             from distributed import Client, LocalCluster
@@ -167,7 +190,7 @@ class Dask:
     def map(self, jobs):
         from distributed import as_completed
 
-        futures = [self.client.submit(_evaluate_job, job, pure=False) for job in jobs]
+        futures = [self.client.submit(_evaluate_job, job, self.compute, pure=False) for job in jobs]
         for future in as_completed(futures):
             yield future.result()
 
@@ -179,17 +202,31 @@ class Dask:
             self.cluster.close()
 
 
-def make_engine(workers=None, batch=None, dask=None):
+def make_engine(workers=None, batch=None, dask=None, compute="jax"):
     """The engine the options ask for (at most one of ``batch`` and ``dask``; ``workers`` sizes
-    the processes or a local Dask cluster). Default: one process per core."""
+    the processes or a local Dask cluster). Default: one process per core. ``compute``: what
+    computes each run, ``"jax"`` (default) or ``"c"`` (the compiled C engine, built once per
+    structure in each process or Dask worker; not with ``batch``, which is JAX's ``vmap``)."""
     if batch is not None and dask is not None:
         raise ConfigError("--batch and --dask are alternatives: give one")
     check_horizon_workers(None, workers, "--{}")
+    if compute != "jax":
+        from ..export.engine import check_engine
+
+        check_engine(compute)
+        if batch is not None:
+            raise ConfigError("--batch vmaps runs with JAX (CPU or GPU); --engine c runs each in compiled C: "
+                              "drop --batch, or use --workers / --dask to run the C engine in parallel")
     if batch is not None:
         if batch < 1:
             raise ConfigError(f"--batch must be >= 1, got {batch}")
         return Batched(batch)
     if dask is not None:
-        return Dask(dask, workers)
-    workers = workers or max(1, os.cpu_count() or 1)
-    return Inline() if workers == 1 else Processes(workers)
+        engine = Dask(dask, workers)
+    else:
+        workers = workers or max(1, os.cpu_count() or 1)
+        engine = Inline() if workers == 1 else Processes(workers)
+    engine.compute = compute
+    if compute == "c":
+        engine.name = f"{engine.name}, compiled C"
+    return engine

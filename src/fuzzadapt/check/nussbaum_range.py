@@ -29,6 +29,11 @@ def _interval(controller):
     return (-cap, cap), (min(zeta0, cap), cap)
 
 
+def _switched(controller):
+    """Whether the controller's direction search is the hysteresis switching one."""
+    return getattr(getattr(controller, "modifications", None), "search", None) is not None
+
+
 def nussbaum_range(name, interval):
     """``(min N, max N)`` of the Nussbaum function ``name`` on ``interval`` (a fine grid)."""
     values = np.asarray(nussbaum(name)(np.linspace(interval[0], interval[1], GRID_POINTS)))
@@ -37,8 +42,9 @@ def nussbaum_range(name, interval):
 
 def nussbaum_warning(controller):
     """The one-line warning for a controller whose zeta interval gives N one sign only, or None
-    (also for a controller without a Nussbaum gain)."""
-    if not controller.has_nussbaum:
+    (also for a controller without a Nussbaum gain, or whose hysteresis switching search replaces
+    N(zeta): its gain takes both signs by construction)."""
+    if not controller.has_nussbaum or _switched(controller):
         return None
     for interval, why in zip(_interval(controller), ("allowed", "reached while the robust terms dominate")):
         lo, hi = nussbaum_range(controller.nussbaum, interval)
@@ -57,6 +63,11 @@ def check_nussbaum_range(controller):
     name, assumption = "nussbaum-range", "Section 2.3: N(zeta) takes both signs"
     if not controller.has_nussbaum:
         return CheckResult(name, assumption, NA, "the controller has no Nussbaum gain", {})
+    if _switched(controller):
+        search = controller.modifications.search
+        return CheckResult(name, assumption, NA, "the hysteresis switching search (modifications.direction_search) "
+                           f"replaces N(zeta): its gain is +-{float(np.max(np.asarray(search.gain))):g}, both signs "
+                           "by construction", {})
     intervals = _interval(controller)
     ranges = [nussbaum_range(controller.nussbaum, i) for i in intervals]
     ev = {"nussbaum": controller.nussbaum, "intervals": [list(i) for i in intervals], "ranges": [list(r) for r in ranges]}

@@ -242,12 +242,18 @@ def base_chain(source):
 
 def merge_chain(chain):
     """The tables of a :func:`base_chain` merged, the deepest base first; a base's ``paper`` flag
-    is its own, not inherited."""
+    is its own, not inherited. A ``[controller] preset`` is resolved here (:mod:`.presets`): a deeper
+    base's controller keys that the preset sets are dropped, the file's own kept."""
+    from .presets import expand, strip_managed
+
     data = dict(chain[-1].tables)
     for link in reversed(chain[:-1]):
         data.pop("paper", None)
+        own = link.tables.get("controller")
+        if isinstance(own, dict) and "preset" in own and isinstance(data.get("controller"), dict):
+            data["controller"] = strip_managed(data["controller"])  # the preset replaces a deeper base's gains
         data = merge_tables(data, link.tables)
-    return data
+    return expand(data, chain[0].label)  # [controller] preset resolved on the file's own tables (issue 21)
 
 
 def _resolve(source):

@@ -98,11 +98,22 @@ def origins(source, overrides=()):
             names.append(part)
         sets.append((tuple(names), f"--set {text}"))
     lines = [_key_lines(link.text) for link in chain]
+    # a [controller] preset (issue 21): the keys it sets come from it, not from the files below it
+    from .presets import MANAGED
+
+    named = next((i for i, link in enumerate(chain) if isinstance(link.tables.get("controller"), dict)
+                  and "preset" in link.tables["controller"]), None)
     found = {}
     for path, _ in _leaves(data):
         origin = next((o for p, o in reversed(sets) if path[:len(p)] == p), None)
+        if origin is None and named is not None and path[:1] == ("controller",) and path[1] in MANAGED \
+                and not any(_holds(link.tables, path) for link in chain[:named + 1]):
+            where = lines[named].get(("controller", "preset"))
+            origin = (f"preset `{chain[named].tables['controller']['preset']}` "
+                      f"({chain[named].label}{':' + str(where) if where else ''})")
         if origin is None:
-            for link, known in zip(chain, lines):
+            for link, known in zip(chain[:named + 1] if named is not None and path[:1] == ("controller",)
+                                   and path[1:2] and path[1] in MANAGED else chain, lines):
                 if _holds(link.tables, path):
                     line = known.get(path)
                     origin = f"{link.label}:{line}" if line else link.label

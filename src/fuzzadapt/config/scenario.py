@@ -101,4 +101,7 @@ def parse_scenario(data, label="scenario"):
     """Validate a scenario given as a dict (``label`` names it in error messages)."""
     if not isinstance(data, dict):
         raise ConfigError(f"{label}: a scenario is a table, got {type(data).__name__}")
+    from .presets import expand
+
+    data = expand(data, label)  # a preset given by --set or in code (issue 21; files: base.merge_chain)
     return validate(Scenario, data | {"source": label}, label, registry.kind_names() | _NOT_KEYS)

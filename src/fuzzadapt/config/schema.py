@@ -263,16 +263,19 @@ class ModificationsSpec(Model):
     zeta_gain: float = Field(1.0, gt=0)
     zeta_deadzone: float = Field(0.0, ge=0)
     theta_bound: float = Field(math.inf, gt=0)
+    k0_bound: float = Field(math.inf, gt=0)  # issue 17: projection of k0 (and k2) onto [0, k0_bound]
     zeta_limit: float = Field(math.inf, gt=0)
     limit_aware: bool = False  # issue 18: the law's limit, `limit` or [conditions] u_max (controllers/modifications.py)
     limit: Vector | None = None
     # issue 17: the hysteresis-switching direction search instead of N(zeta) (controllers/modifications.py)
     direction_search: Literal["nussbaum", "hysteresis"] = "nussbaum"
     switch_gain: float = Field(1.0, gt=0)
-    switch_threshold: float = Field(0.5, gt=0)
+    switch_ratio: float = Field(2.0, gt=1)
     switch_growth: float = Field(2.0, ge=1)
-    switch_dwell: float = Field(1.0, ge=0)
+    switch_dwell: float = Field(0.002, ge=0)
+    switch_floor: float = Field(0.5, gt=0)
     switch_initial: Direction = 1
+    switch_reset: bool = False
 
 
 class ControllerSpec(Model):
@@ -289,6 +292,9 @@ class ControllerSpec(Model):
     robust_width: float = Field(0.01, gt=0)
     fuzzy: list[Fuzzy]
     modifications: ModificationsSpec = ModificationsSpec()
+    #: ``preset = "robust-1khz"``: resolved before validation (:mod:`.presets`, issue 21); the key is
+    #: here so that ``--set controller.preset=...`` may name it
+    preset: str | None = None
 
 
 class NussbaumControllerSpec(ControllerSpec):

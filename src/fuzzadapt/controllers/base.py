@@ -104,14 +104,31 @@ class ControllerMixin(Structure):
         return filtered_error(xd - x, self.lam, self.relative_degrees)
 
     def advance(self, state, dstate, dt):
-        """Forward-Euler update of the controller state, then the optional projection."""
-        new = jax.tree_util.tree_map(lambda a, d: a + dt * d, self.held(state), self.held(dstate))
+        """Forward-Euler update of the controller state, then the optional projection; the entries
+        of a hysteresis-switching search (``modifications.search``) jump by its own update."""
+        state, dstate = self.held(state), self.held(dstate)
+        search = self.modifications.search if self.has_nussbaum else None
+        if search is not None:
+            kept = {key: state[key] for key in search.KEYS}
+            state = {key: value for key, value in state.items() if key not in search.KEYS}
+            dstate = dict(dstate)
+            decision = dstate.pop("search")
+        new = jax.tree_util.tree_map(lambda a, d: a + dt * d, state, dstate)
         for key in self._rule_systems():
             new[key] = tuple(self.modifications.project(th) for th in new[key])
+        for key in ("k0", "k2"):
+            if key in new:
+                new[key] = self.modifications.bound_gain(new[key])
         if self.has_nussbaum:
             new["zeta"] = self.modifications.limit_zeta(new["zeta"])
-            if self.modifications.search is not None:  # the hysteresis-switching search (modifications.py)
-                new = self.modifications.search.switch(new)
+        if search is not None:
+            new.update(search.update(kept, decision, dt))
+            keep = 1.0 - decision["flip"] * search.reset  # a switch with `reset` restarts the parameters
+            for key in self._rule_systems():
+                new[key] = tuple(jax.tree_util.tree_map(lambda a: keep * a, th) for th in new[key])
+            for key in ("k0", "k2"):
+                if key in new:
+                    new[key] = keep * new[key]
         return new
 
     def _theta_laws(self, theta, psi, S, active):
@@ -160,9 +177,15 @@ class NussbaumGain:
         search = self.modifications.search
         return {} if search is None else search.initial_state()
 
-    def search_rates(self):
-        """The rates of the search's own state (``{}`` for the paper's Nussbaum gain)."""
-        return {} if self.modifications.search is None else self.modifications.search.rates()
+    def search_step(self, state, S, zeta_rate):
+        """The entries of ``dstate`` for zeta and the search: ``{"zeta": zeta_rate}`` for the paper's
+        Nussbaum gain; with the hysteresis-switching search zeta is held (rate 0) and ``"search"``
+        carries its decision at this sample (:meth:`~.modifications.HysteresisSearch.decide`), which
+        :meth:`ControllerMixin.advance` applies."""
+        search = self.modifications.search
+        if search is None:
+            return {"zeta": zeta_rate}
+        return {"zeta": jnp.zeros_like(zeta_rate), "search": search.decide(state, S)}
 
     def observe(self, x, xd, state):
         """:meth:`ControllerMixin.observe` with ``zeta`` and ``N`` = the gain (:meth:`gain_of`)."""

@@ -123,7 +123,6 @@ class DelayController(NussbaumGain, ControllerMixin):
             ),
             "k0": active * self.gamma0 * absS - mods.leak_k0 * state["k0"],
             "k2": active * self.gamma2 * S**2 - mods.leak_k2 * state["k2"],
-            "zeta": mods.zeta_rate(searching, b, S, state["zeta"]),
-            **self.search_rates(),
+            **self.search_step(state, S, mods.zeta_rate(searching, b, S, state["zeta"])),
         }
         return v, dstate

@@ -39,28 +39,37 @@
   input gain, so it needs the sign (and a bound) of G, which the Nussbaum laws (38), (63) search
   for and do not know; freezing needs nothing of G, and keeps the paper's laws exactly while the
   command is inside the limit. ``None`` disables it (the paper's laws).
+- ``k0_bound`` (issue 17): projection of the robust gains k0_i of (41) (and k2_i of (67)/(68)) onto
+  ``[0, k0_bound]`` after each Euler step (Ioannou & Sun Sec. 8.5.5, as ``theta_bound``). (41) lets
+  k0 only grow, and in the sampled loop ``k0 |N| / width`` is a feedback gain per sample (the
+  linearised multiplier of docs/robustness.md): a transient that drives |S| up (a wrong first
+  direction) leaves k0 high, the robust term then chatters, the chattering keeps |S| above the
+  adaptation dead-zone and k0 grows on (measured: k0 from 0 to 42 in 8 s on the robot at 1 kHz,
+  issue 17). The bound keeps that gain below what the sample rate tolerates. ``inf`` disables it.
 - ``search`` (issue 17): the direction search. ``None`` (default) is the paper's: the gain is the
   Nussbaum function N(zeta) of (38)/(63). A :class:`HysteresisSearch` replaces it by a
-  hysteresis-switching search over the two candidate directions: the gain is ``d * switch_gain``
-  with ``d`` in {+1, -1}, zeta (39)/(65) is the monitoring signal, and d flips (and zeta restarts
-  from 0) once zeta reaches the current threshold ``h_k = switch_threshold * switch_growth^k`` after
-  a dwell of at least ``tau_k = switch_dwell * switch_growth^k`` since the k-th switch. This is the
-  hysteresis switching of Middleton, Goodwin, Hill & Mayne ("Design issues in adaptive control",
-  IEEE TAC 33 (1988) 50-58) and Morse, Mayne & Goodwin ("Applications of hysteresis switching in
-  parameter adaptive control", IEEE TAC 37 (1992) 1343-1354) applied to the sign of the
-  high-frequency gain, with the growing thresholds of the switching controllers of Fu & Barmish
-  ("Adaptive stabilization of linear systems via switching control", IEEE TAC 31 (1986)
-  1097-1103) so that a candidate that keeps the monitor below some level ends the search after
-  finitely many switches (the direction search that docs/robustness.md, after Mudgett & Morse
-  1985, listed as not implemented). Why: with N3 and ``zeta_limit`` the bounded search offers the
-  gains N3([0, zeta_limit]) (in [-6.7, 1] for 1.5), a wrong lobe can trap zeta at the limit
-  (the reversed 3 kg run of issue 17), and the lobe of the paper's direction runs at |N| = 6.7,
-  which multiplies every feedback gain (chattering at 1 kHz); the switching search gives both
-  directions the same |gain| and can always leave a wrong direction. The price: the gain is
-  bounded, so it is not a Nussbaum function (its running average stays within +-switch_gain), and
-  Lemma 3's argument does not apply; the finite-switching argument needs a candidate whose
-  monitor stays bounded, i.e. ``switch_gain`` large enough for the plant (measured, not proved,
-  here: docs/robustness.md).
+  hysteresis-switching search over the two candidate directions D = I and D = -I: the gain is
+  ``d * switch_gain`` with ``d`` in {+1, -1}, and d flips once the Lyapunov function of the filtered
+  errors, ``V = sum_i S_i^2 / 2`` (the V of (42)/(47) without the parameter terms), exceeds
+  ``beta_k V(t_k) + floor`` after a dwell ``tau_k`` since the k-th switch at t_k, with beta_k and
+  tau_k growing geometrically with k. This is the hysteresis switching of Middleton, Goodwin, Hill
+  & Mayne ("Design issues in adaptive control", IEEE TAC 33 (1988) 50-58) and Morse, Mayne &
+  Goodwin ("Applications of hysteresis switching in parameter adaptive control", IEEE TAC 37
+  (1992) 1343-1354), with the growing thresholds of Fu & Barmish ("Adaptive stabilization of
+  linear systems via switching control", IEEE TAC 31 (1986) 1097-1103) and the dwell of
+  Hespanha, Liberzon & Morse ("Hysteresis-based switching algorithms for supervisory control of
+  uncertain systems", Automatica 39 (2003) 263-272): a candidate under which V never exceeds
+  ``K V(t_k) + floor`` is kept for good once beta_k > K, so the search ends after finitely many
+  switches (the search that docs/robustness.md, after Mudgett & Morse 1985, listed as not
+  implemented). Why: with N3 and ``zeta_limit`` the bounded search offers only the gains
+  N3([0, zeta_limit]) (in [-6.7, 1] for 1.5), a wrong lobe can trap zeta at the limit (the
+  reversed 3 kg run of issue 17), and the paper's direction runs at |N| = 6.7, which multiplies
+  every feedback gain (chattering at 1 kHz); the switching search gives both directions the same
+  |gain| and can always leave a wrong direction. The price: the gain is bounded, so it is not a
+  Nussbaum function, Lemma 3 does not apply, and the finite-switching argument needs a candidate
+  under which V stays within a multiple of its value at the switch, which holds for the right
+  direction with enough ``switch_gain`` (measured, not proved, for the shipped plants:
+  docs/robustness.md). zeta (39)/(65) is then not used by the law; it is held at zeta0.
 """
 
 import jax.numpy as jnp
@@ -78,66 +87,81 @@ SEARCH_KINDS = ("nussbaum", "hysteresis")
 
 @pytree_dataclass
 class HysteresisSearch:
-    """The hysteresis-switching direction search (module docstring, ``search``): leaves, so a sweep
-    re-uses the compiled loop.
+    """The hysteresis-switching direction search (module docstring, ``search``); every value a leaf,
+    so a sweep re-uses the compiled loop.
 
-    - ``gain`` (), > 0: the magnitude of the gain that replaces N(zeta) in (38)/(63).
-    - ``threshold`` (), > 0: h_0, the monitor level of the first switch.
-    - ``growth`` (), >= 1: h_k = h_0 growth^k and tau_k = tau_0 growth^k after k switches.
-    - ``dwell`` (), >= 0: tau_0, the least time between two switches.
-    - ``initial`` (), +1 or -1: the first candidate d(0) (+1 gives the gain N3(0) = 1 of zeta0 = 0).
+    - ``gain`` (), > 0: the magnitude of the gain ``d * gain`` that replaces N(zeta) in (38)/(63).
+    - ``ratio`` (), > 1: beta_0; the candidate d is dropped once
+      ``V(t) > beta_k V(t_k) + floor`` with ``V = sum_i S_i^2 / 2`` and t_k the time of the k-th switch.
+    - ``growth`` (), >= 1: ``beta_k = beta_0 growth^k`` and ``tau_k = tau_0 growth^k`` (hysteresis that grows).
+    - ``dwell`` (), >= 0: tau_0, the least time a candidate is kept.
+    - ``floor`` (), > 0: the level of V below which no candidate is dropped (noise, the residual).
+    - ``initial`` (), +1 or -1: d(0) (+1 gives the gain N3(0) = 1 of the paper's zeta0 = 0).
+    - ``reset`` (), 0 or 1: with 1, a switch also restarts the adaptive parameters (theta_i, k0_i,
+      W_i, k2_i) from their initial values 0, as a switching controller starts each candidate
+      from its own initial state (Morse, Mayne & Goodwin 1992): what they integrated under the
+      wrong direction (k0 of (41) only grows) is dropped. 0 keeps them.
 
-    The controller state gains ``direction`` (d), ``switches`` (k, a float count) and ``since`` (the
-    time since the last switch); :meth:`gain` is the gain, :meth:`switch` the update after each
-    Euler step.
+    The controller state gains ``direction`` (d), ``switches`` (k, counted as a float), ``since``
+    (the time since the last switch) and ``vref`` (V(t_k); -1 until the first sample sets V(0)).
+    :meth:`decide` is called by the law at each sample, :meth:`update` by the controller's
+    ``advance`` instead of the Euler step on these entries (a switch is a jump, not a rate).
     """
 
     gain: jnp.ndarray
-    threshold: jnp.ndarray
+    ratio: jnp.ndarray
     growth: jnp.ndarray
     dwell: jnp.ndarray
+    floor: jnp.ndarray
     initial: jnp.ndarray
+    reset: jnp.ndarray
+
+    KEYS = ("direction", "switches", "since", "vref")
 
     @classmethod
-    def build(cls, gain=1.0, threshold=0.5, growth=2.0, dwell=1.0, initial=1.0):
+    def build(cls, gain=1.0, ratio=2.0, growth=2.0, dwell=0.002, floor=0.5, initial=1.0, reset=False):
         """Checked values."""
         require(float(gain) > 0, f"`switch_gain` must be > 0, got {gain}")
-        require(float(threshold) > 0, f"`switch_threshold` must be > 0, got {threshold}")
+        require(float(ratio) > 1, f"`switch_ratio` must be > 1, got {ratio}")
         require(float(growth) >= 1, f"`switch_growth` must be >= 1, got {growth}")
         require(float(dwell) >= 0, f"`switch_dwell` must be >= 0, got {dwell}")
+        require(float(floor) > 0, f"`switch_floor` must be > 0, got {floor}")
         require(float(initial) in (1.0, -1.0), f"`switch_initial` must be 1 or -1, got {initial}")
-        return cls(*(jnp.asarray(float(v)) for v in (gain, threshold, growth, dwell, initial)))
+        return cls(*(jnp.asarray(float(v)) for v in (gain, ratio, growth, dwell, floor, initial, bool(reset))))
 
     def initial_state(self):
-        """d(0) = ``initial``, no switch yet, no time since it."""
-        return {"direction": self.initial, "switches": jnp.zeros(()), "since": jnp.zeros(())}
-
-    @staticmethod
-    def rates():
-        """The rates of the search's state between switches: only ``since`` moves (at 1 per s)."""
-        return {"direction": jnp.zeros(()), "switches": jnp.zeros(()), "since": jnp.ones(())}
+        """d(0) = ``initial``, no switch yet, no time since it, V(t_0) not yet known (-1)."""
+        return {"direction": self.initial, "switches": jnp.zeros(()), "since": jnp.zeros(()),
+                "vref": -jnp.ones(())}
 
     def gain_of(self, state):
         """``d * gain``: what replaces N(zeta) in (38)/(63)."""
         return state["direction"] * self.gain
 
     def level(self, switches):
-        """``(h_k, tau_k)`` after ``switches`` = k switches."""
+        """``(beta_k, tau_k)`` after ``switches`` = k switches."""
         scale = self.growth ** switches
-        return self.threshold * scale, self.dwell * scale
+        return self.ratio * scale, self.dwell * scale
 
-    def switch(self, state):
-        """The update after an Euler step: where zeta >= h_k and since >= tau_k, d flips, k grows
-        by one, since and zeta restart from 0; otherwise ``state`` unchanged."""
-        h, tau = self.level(state["switches"])
-        flip = (state["zeta"] >= h) & (state["since"] >= tau)
-        new = dict(state)
-        new["direction"] = jnp.where(flip, -state["direction"], state["direction"])
-        new["switches"] = state["switches"] + flip.astype(state["switches"].dtype)
-        new["since"] = jnp.where(flip, 0.0, state["since"])
-        new["zeta"] = jnp.where(flip, 0.0, state["zeta"])
-        return new
+    def decide(self, state, S):
+        """What the sample at filtered error ``S`` decides: ``{"flip": 1.0 or 0.0, "vref": V(t_k)}``
+        (V(0) at the first sample), where flip = ``V > beta_k V(t_k) + floor`` and ``since >= tau_k``."""
+        V = 0.5 * jnp.sum(S**2)
+        vref = jnp.where(state["vref"] < 0, V, state["vref"])
+        beta, tau = self.level(state["switches"])
+        flip = (V > beta * vref + self.floor) & (state["since"] >= tau)
+        return {"flip": flip.astype(V.dtype), "vref": jnp.where(flip, V, vref)}
 
+    def update(self, state, decision, dt):
+        """The search's entries of the state after a sample of length ``dt``: d flips, k grows by
+        one and ``since`` restarts where ``decision["flip"]``; ``since`` grows by dt otherwise."""
+        flip = decision["flip"] > 0
+        return {
+            "direction": jnp.where(flip, -state["direction"], state["direction"]),
+            "switches": state["switches"] + decision["flip"],
+            "since": jnp.where(flip, 0.0, state["since"] + dt),
+            "vref": decision["vref"],
+        }
 
 @pytree_dataclass
 class Modifications:
@@ -167,6 +191,8 @@ class Modifications:
 
     - ``theta_bound`` (float, > 0, inf = off): radial projection of each theta_i and W_i onto the
       ball of that radius after each Euler step (Ioannou & Sun Sec. 8.5.5).
+    - ``k0_bound`` (float, > 0, inf = off): projection of k0_i (and k2_i) onto ``[0, k0_bound]``
+      after each Euler step (module docstring; Ioannou & Sun Sec. 8.5.5).
     - ``zeta_limit`` (float, > 0, inf = off): projection of zeta onto ``|zeta| <= zeta_limit``: a
       bounded search, which must leave N(zeta) both signs on the interval (``fuzzadapt check``
       warns when it does not: :mod:`fuzzadapt.check.nussbaum_range`).
@@ -182,6 +208,7 @@ class Modifications:
     zeta_gain: jnp.ndarray
     zeta_deadzone: jnp.ndarray
     theta_bound: float = static(default=float("inf"))
+    k0_bound: float = static(default=float("inf"))
     zeta_limit: float = static(default=float("inf"))
     limit: jnp.ndarray | None = None
     search: HysteresisSearch | None = None
@@ -193,27 +220,25 @@ class Modifications:
 
     @classmethod
     def build(cls, p, deadzone=0.0, leak_k0=0.0, leak_k2=0.0, leak_zeta=0.0, zeta_gain=1.0, theta_bound=np.inf,
-              zeta_limit=np.inf, zeta_deadzone=0.0, limit_aware=False, limit=None, direction_search="nussbaum",
-              switch_gain=1.0, switch_threshold=0.5, switch_growth=2.0, switch_dwell=1.0, switch_initial=1.0):
+              k0_bound=np.inf, zeta_limit=np.inf, zeta_deadzone=0.0, limit_aware=False, limit=None,
+              direction_search="nussbaum",
+              switch_gain=1.0, switch_ratio=2.0, switch_growth=2.0, switch_dwell=0.002, switch_floor=0.5,
+              switch_initial=1.0, switch_reset=False):
         """Checked values, scalars broadcast to the p channels. ``limit_aware = True`` needs the
         ``limit`` (the scenario's builder gives ``[conditions] u_max`` where the table gives none);
         a ``limit`` without ``limit_aware`` is refused (a limit the law would not use).
         ``direction_search = "hysteresis"`` builds the :class:`HysteresisSearch` of the ``switch_*``
         values; with the default ``"nussbaum"``, a ``switch_*`` value other than its default is
-        refused (a setting the law would not use), and so is a finite ``zeta_limit`` with the
-        switching search (its monitor must reach the thresholds)."""
-        switches = dict(gain=switch_gain, threshold=switch_threshold, growth=switch_growth, dwell=switch_dwell,
-                        initial=switch_initial)
+        refused (a setting the law would not use)."""
+        switches = dict(gain=switch_gain, ratio=switch_ratio, growth=switch_growth, dwell=switch_dwell,
+                        floor=switch_floor, initial=switch_initial, reset=switch_reset)
         if direction_search not in SEARCH_KINDS:
             raise ConfigError(f"unknown `direction_search` `{direction_search}`; expected one of {list(SEARCH_KINDS)}")
         search = None
         if direction_search == "hysteresis":
-            if float(zeta_limit) != np.inf:
-                raise ConfigError("`zeta_limit` bounds the Nussbaum argument, which `direction_search = "
-                                  "\"hysteresis\"` uses as its monitor: leave `zeta_limit` out (inf)")
             search = HysteresisSearch.build(**switches)
         else:
-            defaults = dict(gain=1.0, threshold=0.5, growth=2.0, dwell=1.0, initial=1.0)
+            defaults = dict(gain=1.0, ratio=2.0, growth=2.0, dwell=0.002, floor=0.5, initial=1.0, reset=False)
             given = [f"switch_{k}" for k, v in switches.items() if float(v) != defaults[k]]
             if given:
                 raise ConfigError(f"`modifications.{given[0]}` is given but the law does not use it: set "
@@ -235,11 +260,13 @@ class Modifications:
         require(float(leak_zeta) >= 0, f"`leak_zeta` must be >= 0, got {leak_zeta}")
         require(float(zeta_gain) > 0, f"`zeta_gain` must be > 0, got {zeta_gain}")
         require(float(theta_bound) > 0, f"`theta_bound` must be > 0, got {theta_bound}")
+        require(float(k0_bound) > 0, f"`k0_bound` must be > 0, got {k0_bound}")
         require(float(zeta_limit) > 0, f"`zeta_limit` must be > 0, got {zeta_limit}")
         require(float(zeta_deadzone) >= 0, f"`zeta_deadzone` must be >= 0, got {zeta_deadzone}")
         return cls(leak_zeta=jnp.asarray(float(leak_zeta)), zeta_gain=jnp.asarray(float(zeta_gain)),
                    zeta_deadzone=jnp.asarray(float(zeta_deadzone)),
-                   theta_bound=float(theta_bound), zeta_limit=float(zeta_limit), limit=limit, search=search,
+                   theta_bound=float(theta_bound), k0_bound=float(k0_bound), zeta_limit=float(zeta_limit),
+                   limit=limit, search=search,
                    **arrays)
 
     def nonsmooth_terms(self):
@@ -252,6 +279,9 @@ class Modifications:
             if np.any(value > 0):
                 terms.append(f"modifications.{name} = {value.tolist()} (adaptation switched on and off at a "
                              f"threshold: set it to 0)")
+        if self.search is not None:
+            terms.append('modifications.direction_search = "hysteresis" (the gain jumps between +-switch_gain: set '
+                         'it to "nussbaum")')
         if self.limit is not None:
             terms.append("modifications.limit_aware = true (the command clipped and the adaptation frozen at the "
                          "limit: set it to false)")
@@ -267,6 +297,12 @@ class Modifications:
         ``a_i`` is ``active_i`` and also requires ``|S_i| > zeta_deadzone``."""
         searching = active * (jnp.abs(S) > self.zeta_deadzone).astype(active.dtype)
         return self.zeta_gain * jnp.sum(searching * b * S) - self.leak_zeta * zeta
+
+    def bound_gain(self, k):
+        """Projection of a robust gain (k0 or k2) onto ``[0, k0_bound]`` (the identity when the bound is inf)."""
+        if self.k0_bound == float("inf"):
+            return k
+        return jnp.clip(k, 0.0, self.k0_bound)
 
     def limit_zeta(self, zeta):
         """Projection onto ``|zeta| <= zeta_limit`` (the identity when the limit is inf)."""

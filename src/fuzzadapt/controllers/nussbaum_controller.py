@@ -7,7 +7,9 @@
 
 with ``N(zeta) = cos(pi zeta / 2) exp(zeta^2)`` by default. The v_i are computed in the order
 v_p, ..., v_1 (eq. 32). ``robust`` chooses Sign or a smooth form (Remark 3); ``modifications``
-holds the optional robust changes to the laws (all off by default).
+holds the optional robust changes to the laws (all off by default), among them (issue 17) the
+hysteresis-switching direction search that replaces N(zeta) by a switched gain +-switch_gain
+(``modifications.search``, :class:`~.modifications.HysteresisSearch`) and the bound on k0.
 """
 
 import jax.numpy as jnp
@@ -79,7 +81,6 @@ class NussbaumController(NussbaumGain, ControllerMixin):
         dstate = {
             "theta": self._theta_laws(state["theta"], psi, S, active),
             "k0": active * self.gamma0 * jnp.abs(S) - mods.leak_k0 * state["k0"],
-            "zeta": mods.zeta_rate(searching, b, S, state["zeta"]),
-            **self.search_rates(),
+            **self.search_step(state, S, mods.zeta_rate(searching, b, S, state["zeta"])),
         }
         return v, dstate

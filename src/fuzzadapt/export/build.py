@@ -5,12 +5,14 @@ and whoever wants the exported law in this process.
   :class:`CompilerNotFoundError` that says what to do (exporting the C needs no compiler);
 - :func:`compile_shared`: the files compiled with :data:`FLAGS` into a shared library, cached by
   the digest of the sources, the compiler and the flags (``$FUZZADAPT_C_CACHE``, default
-  ``~/.cache/fuzzadapt/c``), written atomically;
+  ``~/.cache/fuzzadapt/c``), written atomically, one process compiling a library at a time
+  (a file lock: the workers of a campaign compile each structure once);
 - :func:`load_law`: a :class:`CompiledLaw` for a :class:`~.law.LawParts`: the code of its
   structure (shared by every controller of that structure, :attr:`.CSource.structure`), with
   its parameters and initial state passed in from Python.
 """
 
+import contextlib
 import ctypes
 import hashlib
 import os
@@ -79,6 +81,31 @@ def compile_shared(files, *, flags=(), directory=None):
     lib = root / key / "law.so"
     if lib.exists():
         return lib, 0.0
+    with _build_lock(root, key):  # processes building one library at once: one compiles, the others wait
+        if lib.exists():
+            return lib, 0.0
+        return _build(cc, argv_flags, files, root, key, lib)
+
+
+@contextlib.contextmanager
+def _build_lock(root, key):
+    """An exclusive lock on ``root/<key>.lock`` (``fcntl``; none where it is missing), so that the
+    worker processes of a campaign compile each structure once."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX
+        yield
+        return
+    root.mkdir(parents=True, exist_ok=True)
+    with open(root / f"{key}.lock", "w") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)
+
+
+def _build(cc, argv_flags, files, root, key, lib):
     src = root / key
     src.mkdir(parents=True, exist_ok=True)
     for name, text in files.items():
@@ -117,7 +144,8 @@ int64_t {prefix}_run({prefix}_state *state, const {prefix}_params *params, int64
 class CompiledLaw:
     """The exported law of one controller, compiled and loaded, with its own state.
 
-    :meth:`run` takes ``n`` samples (times ``t`` (n,), states ``x`` (n, n_states), or desired
+    :meth:`run` takes ``n`` samples (times ``t`` (n,), states ``x`` (n, n_states) or, with an estimator,
+    outputs y (n, p), or desired
     states ``xd`` in the ``"yd"`` form) in one call and returns the controls (n, p), stopping at the
     first refused sample (:attr:`verdict` then says why). :attr:`state` is the C state buffer
     (one array per dtype, in the layout of :class:`~fuzzadapt.online.OnlineController`'s
@@ -186,9 +214,9 @@ def load_law(parts, *, mode="reference", directory=None, prefix="fa_law"):
     if mode == "reference":
         if not parts.has_reference:
             raise ValueError("this controller has no reference: load it with mode=\"yd\"")
-        call = f"{prefix}_step_verdict(state, params, t[k], x + k * {parts.n}, v + k * {parts.p}, verdict)"
+        call = f"{prefix}_step_verdict(state, params, t[k], x + k * {parts.m}, v + k * {parts.p}, verdict)"
     else:
-        call = (f"{prefix}_step_yd_verdict(state, params, x + k * {parts.n}, t + k * {parts.n}, "
+        call = (f"{prefix}_step_yd_verdict(state, params, x + k * {parts.m}, t + k * {parts.n}, "
                 f"v + k * {parts.p}, verdict)")
     files = csource.files() | {"run.c": _RUN.format(prefix=prefix, call=call)}
     lib, seconds = compile_shared(files, directory=directory)

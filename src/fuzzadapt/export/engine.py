@@ -1,47 +1,110 @@
-"""The whole sampled closed loop as compiled C (issue 19, part 4): an experimental first form,
-not wired to any command. The in-loop metrics run of
-:func:`fuzzadapt.simulation.summary.summarize`, translated from its jaxpr like the law, built
-once per structure and cached.
+"""The compiled engine (issue 19, part 4): the whole sampled closed loop as C, translated from
+the same jaxprs the JAX engine compiles, built once per structure and cached.
 
-:func:`summarize_c` runs what ``summarize`` runs, one chunk of record intervals at a time:
-:func:`~fuzzadapt.simulation.summary.summary_chunk` (RK4 of the plant with the input held, the
-actuator, the controller and its Euler step, the delay history, the conditions, the in-loop
-metrics, the divergence judge per record interval) is traced with the system's leaves, the
-judging window, ``t0``, ``dt`` and the interval count as flat inputs, and translated into one C
-function; its carry and accumulators are a flat state, exactly as the compiled chunk's. The
-metrics come out of :func:`~fuzzadapt.simulation.summary.summary_values`, as ``summarize``'s do.
-Runs of one structure (the same pytree structure and static fields, the same stride) share one
-build; new gains, references or initial states only change the values passed in.
+Two loops are translated, each the library's own function traced with the run's values as flat
+inputs (:class:`~fuzzadapt.online.law.Packer`) and turned into one C function by
+:mod:`.translate`:
 
-Measured (docs/export.md, "The compiled engine"): the metrics equal ``summarize``'s to 1e-15 on
-robot-deadzone; its loop costs 2.6-2.9 µs per sample, a few times less than the JAX loop on the
-same machine but far from the 0.5 µs of the issue; on a delayed plant it is much slower than
-JAX (every carried copy of the delay history is a copy here, where XLA updates it in place).
-Not here: ``fuzzadapt run --engine c`` (records, the figure), ``sweep``/``tune`` with
-``--engine c``. It reads :mod:`fuzzadapt.simulation.summary`'s ``_prepare`` and
-``CHUNK_INTERVALS``, so it follows that module's changes.
+- :func:`summarize_c` runs :func:`fuzzadapt.simulation.summary.summary_chunk` (the in-loop
+  metrics run of campaigns, sweeps and CMA-ES tuning: RK4 of the plant with the input held, the
+  actuator, the controller and its Euler step, the delay history, the conditions, the metrics,
+  the divergence judge per record interval) and returns what
+  :func:`~fuzzadapt.simulation.summary.summarize` returns, from the same
+  :func:`~fuzzadapt.simulation.summary.summary_values`;
+- :func:`simulate_c` runs :func:`fuzzadapt.simulation.chunk.run_chunk` (the record path of
+  ``fuzzadapt run``: every recorded row, its bands of v, u and e over every sample, the metrics at
+  every step) chunk after chunk as :func:`~fuzzadapt.simulation.driver.simulate` does, and
+  returns the same :class:`~fuzzadapt.simulation.SimulationResult`.
+
+Runs of one structure (the pytree structure and static fields, the shapes, the stride and chunk
+size) share one build: new gains, references or initial states only change the values passed in.
+Builds are kept in this process (:data:`CACHE_SIZE` of them) and on disk by
+:func:`.build.compile_shared` (``$FUZZADAPT_C_CACHE``), so each worker process of a campaign
+translates once and compiles at most once per structure. :func:`engine_flags` gives the
+compiler flags: the export's portable ``-O2`` set plus ``-fvect-cost-model=cheap`` (small loops
+vectorised with the baseline instruction set), and ``$FUZZADAPT_ENGINE_CFLAGS`` added by a user
+who wants, say, ``-O3 -march=native`` (the cache then keys the build by this CPU too).
+
+Where no C compiler exists, :func:`require_compiler` raises a
+:class:`~fuzzadapt.errors.ConfigError` naming ``--engine c`` and what to install (the command
+line exits 2, nothing written); a loop using a primitive with no C translation (measurement noise:
+JAX's random generator, ``random_seed``/``random_bits``/``erf_inv``) is an
+:class:`~.translate.UnsupportedPrimitiveError` naming it, ``--engine c`` and ``--engine jax``. Gradients (``tune --method gradient``) and GPUs stay with JAX:
+the C is a scalar loop on one core.
 """
 
 import ctypes
 import dataclasses
+import os
+import platform
+import time
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..errors import ConfigError
 from ..online.law import Packer
 from ..simulation import summary
-from .build import compile_shared
+from .build import CompilerNotFoundError, compile_shared, find_compiler
 from .law import group_name
 from .primitives import HELPERS
 from .source import c_function
+from .translate import UnsupportedPrimitiveError
+from .views import ctype_of
 
-__all__ = ["summarize_c", "Engine", "engine_for"]
+__all__ = ["summarize_c", "simulate_c", "Engine", "engine_for", "require_compiler", "engine_flags", "ENGINES",
+           "check_engine", "prebuild", "CACHE_SIZE", "CHUNK_SAMPLES"]
 
-_ENGINES = {}  # structure key -> Engine (a bounded cache: the shared libraries stay loaded)
+ENGINES = ("jax", "c")
 CACHE_SIZE = 16
+ENGINE_FLAGS = ("-fvect-cost-model=cheap",)
+# closed-loop samples per call of the metrics chunk (at least summary.CHUNK_INTERVALS intervals): a
+# call costs Python about 1 ms (packing the carry in and out), a sample of C about 1 µs
+CHUNK_SAMPLES = 200_000
+_ENGINES = {}  # structure key -> Engine (a bounded cache: the shared libraries stay loaded)
 _CTYPES = {"f64": ctypes.c_double, "f32": ctypes.c_float, "i64": ctypes.c_int64, "i32": ctypes.c_int32,
            "b": ctypes.c_uint8, "u8": ctypes.c_uint8, "u32": ctypes.c_uint32}
+
+
+def check_engine(engine, option="--engine"):
+    """``engine`` checked: ``"jax"`` or ``"c"`` (``"c"`` also needs a C compiler, see
+    :func:`require_compiler`); a :class:`ConfigError` naming ``option`` otherwise."""
+    if engine not in ENGINES:
+        raise ConfigError(f"{option}: expected jax or c, got {engine!r}")
+    if engine == "c":
+        require_compiler(option)
+    return engine
+
+
+def require_compiler(option="--engine c"):
+    """The C compiler's command; a :class:`ConfigError` naming ``option`` and what to install
+    when there is none."""
+    try:
+        return find_compiler()
+    except CompilerNotFoundError as exc:
+        raise ConfigError(f"{option if option.endswith(' c') else option + ' c'} compiles the closed loop to C and "
+                          f"needs a C compiler: {exc}. Install gcc (e.g. `apt install gcc`) or clang, or set CC; "
+                          "without one, use the default engine (--engine jax)") from None
+
+
+def engine_flags():
+    """The compiler flags of an engine build beyond the export's ``-O2`` set: :data:`ENGINE_FLAGS`
+    and ``$FUZZADAPT_ENGINE_CFLAGS`` (split on spaces)."""
+    extra = os.environ.get("FUZZADAPT_ENGINE_CFLAGS", "").split()
+    return tuple(ENGINE_FLAGS) + tuple(extra)
+
+
+def _machine():
+    """What identifies this CPU (for a ``-march=native`` build's cache key)."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith(("model name", "flags")):
+                    return platform.machine() + line
+    except OSError:
+        pass
+    return platform.machine() + platform.processor()
 
 
 def _struct(groups, sizes):
@@ -49,92 +112,134 @@ def _struct(groups, sizes):
     return type("Flats", (ctypes.Structure,), {"_fields_": fields or [("unused", ctypes.c_double)]})
 
 
+def _fill(struct_type, pack, flats):
+    s = struct_type()
+    for g, f in zip(pack.groups, flats):
+        np.ctypeslib.as_array(getattr(s, group_name(g)))[: f.size] = f
+    return s
+
+
 @dataclasses.dataclass
 class Engine:
-    """One compiled chunk: its packers and the loaded library."""
+    """One compiled chunk function: the packers of its parameters, inputs and outputs, the
+    loaded library, and what it cost (``translate_s``, ``build_s``; 0 from the disk cache) and
+    weighs (``source_bytes``)."""
 
     ppack: Packer
     ptree: object
-    spack: Packer
-    stree: object
+    ipack: Packer
+    itree: object
+    opack: Packer
+    otree: object
     lib: object
     build_s: float
     source_bytes: int
     translate_s: float
 
-    def run_chunk(self, pflats, sflats):
-        """One call of the C chunk: the state flats after it."""
-        P = _struct(self.ppack.groups, self.ppack.sizes)()
-        S = _struct(self.spack.groups, self.spack.sizes)()
-        S2 = _struct(self.spack.groups, self.spack.sizes)()
-        for g, f in zip(self.ppack.groups, pflats):
-            np.ctypeslib.as_array(getattr(P, group_name(g)))[: f.size] = f
-        for g, f in zip(self.spack.groups, sflats):
-            np.ctypeslib.as_array(getattr(S, group_name(g)))[: f.size] = f
-        self.lib.fa_engine_chunk(ctypes.byref(P), ctypes.byref(S), ctypes.byref(S2))
-        return tuple(np.ctypeslib.as_array(getattr(S2, group_name(g)))[:n].copy()
-                     for g, n in zip(self.spack.groups, self.spack.sizes))
+    def __post_init__(self):
+        self._P = _struct(self.ppack.groups, self.ppack.sizes)
+        self._I = _struct(self.ipack.groups, self.ipack.sizes)
+        self._O = _struct(self.opack.groups, self.opack.sizes)
+        self._fn = self.lib.fa_engine_chunk
+        self._fn.restype = None
+
+    def params(self, leaves):
+        """The C params struct of these parameter leaves (kept across calls of one run)."""
+        return _fill(self._P, self.ppack, self.ppack.pack(leaves))
+
+    def call(self, params, leaves):
+        """One call of the C chunk on the input leaves: the output leaves (NumPy)."""
+        inputs = _fill(self._I, self.ipack, self.ipack.pack(leaves))
+        out = self._O()
+        self._fn(ctypes.byref(params), ctypes.byref(inputs), ctypes.byref(out))
+        flats = tuple(np.ctypeslib.as_array(getattr(out, group_name(g)))[:n].copy()
+                      for g, n in zip(self.opack.groups, self.opack.sizes))
+        return jax.tree_util.tree_unflatten(self.otree, self.opack.unpack(flats))
 
 
-def _inputs(system, bounds, window, t0, dt, total):
-    return (system, bounds, tuple(jnp.asarray(w) for w in window), jnp.asarray(float(t0)), jnp.asarray(float(dt)),
-            jnp.asarray(total))
+def _source(closed, ppack, ipack, opack):
+    """The C file of one chunk function ``fa_engine_chunk(params, inputs, outputs)``."""
+    inputs = [(f"p_{group_name(g)}", np.dtype(g), n) for g, n in zip(ppack.groups, ppack.sizes)]
+    inputs += [(f"s_{group_name(g)}", np.dtype(g), n) for g, n in zip(ipack.groups, ipack.sizes)]
+    outputs = [(f"next_{group_name(g)}", np.dtype(g), n) for g, n in zip(opack.groups, opack.sizes)]
+    statics, helpers = {}, set()
+    body, _ = c_function("fa_engine_run", closed, inputs, outputs, part="closed loop", prefix="fa_engine",
+                         statics=statics, helpers=helpers,
+                         doc="one chunk of the closed loop (fuzzadapt.simulation, translated from its jaxpr)")
+    structs = []
+    for name, pack in (("params", ppack), ("inputs", ipack), ("outputs", opack)):
+        members = "".join(f"    {ctype_of(np.dtype(g))} {group_name(g)}[{max(n, 1)}];\n"
+                          for g, n in zip(pack.groups, pack.sizes))
+        structs.append(f"typedef struct {{\n{members or '    double unused[1];'}}} fa_engine_{name};\n")
+    call = ", ".join([f"params->{group_name(g)}" for g in ppack.groups]
+                     + [f"inputs->{group_name(g)}" for g in ipack.groups]
+                     + [f"outputs->{group_name(g)}" for g in opack.groups])
+    sig = ("void fa_engine_chunk(const fa_engine_params *params, const fa_engine_inputs *inputs, "
+           "fa_engine_outputs *outputs)")
+    return "\n".join(["#include <math.h>", "#include <stdint.h>", "#include <string.h>", "",
+                      "typedef double fa_real;", "#define FA_M(fn) fn", "#define FA_C(x) ((fa_real)(x))", ""]
+                     + structs + [HELPERS[h] for h in sorted(helpers)] + [d for _, d in statics.values()] + [body]
+                     + [f"{sig};", f"{sig}\n{{\n    fa_engine_run({call});\n}}\n"])
 
 
-def engine_for(system, bounds, window, t0, dt, total, carry, acc, stride, n_intervals, *, directory=None):
-    """The :class:`Engine` of this structure (built now, or from the cache)."""
-    import time
+def _shapes(leaves):
+    """The shapes and dtypes of leaves, cheaply (NumPy's view of them: no device transfer)."""
+    return tuple((np.shape(a), (np.dtype(a.dtype) if hasattr(a, "dtype") else np.result_type(a)).str) for a in leaves)
 
-    params = _inputs(system, bounds, window, t0, dt, total)
+
+def _compile(kind, fn, params, inputs, statics, directory=None):
+    """The :class:`Engine` of ``fn(params, inputs) -> outputs`` (pytrees; ``statics`` the static
+    arguments), from the cache or translated and built now."""
+    require_compiler()
     pleaves, ptree = jax.tree_util.tree_flatten(params)
-    sleaves, stree = jax.tree_util.tree_flatten((carry, acc))
-    ppack, spack = Packer(pleaves), Packer(sleaves)
-    key = (ptree, ppack.key(), stree, spack.key(), stride, n_intervals)
+    ileaves, itree = jax.tree_util.tree_flatten(inputs)
+    flags = engine_flags()
+    key = (kind, ptree, _shapes(pleaves), itree, _shapes(ileaves), statics, flags)
     found = _ENGINES.get(key)
     if found is not None:
         return found
     start = time.perf_counter()
+    ppack, ipack = Packer(pleaves), Packer(ileaves)
+    shape = jax.eval_shape(lambda p, i: fn(p, i), params, inputs)
+    oleaves, otree = jax.tree_util.tree_flatten(shape)
+    opack = Packer([jnp.zeros(o.shape, o.dtype) for o in oleaves])
 
-    def chunk(pflats, sflats):
-        sys_, bounds_, window_, t0_, dt_, total_ = jax.tree_util.tree_unflatten(ptree, ppack.unpack(pflats))
-        carry_, acc_ = jax.tree_util.tree_unflatten(stree, spack.unpack(sflats))
-        new = summary.summary_chunk(sys_, bounds_, window_, t0_, dt_, stride, n_intervals, carry_, acc_, total_)
-        return spack.pack_traced(jax.tree_util.tree_leaves(new))
+    def flat(pflats, iflats):
+        p = jax.tree_util.tree_unflatten(ptree, ppack.unpack(pflats))
+        i = jax.tree_util.tree_unflatten(itree, ipack.unpack(iflats))
+        return opack.pack_traced(jax.tree_util.tree_leaves(fn(p, i)))
 
-    closed = jax.make_jaxpr(chunk)(ppack.abstract(), spack.abstract())
-    inputs = [(f"p_{group_name(g)}", np.dtype(g), n) for g, n in zip(ppack.groups, ppack.sizes)]
-    inputs += [(f"s_{group_name(g)}", np.dtype(g), n) for g, n in zip(spack.groups, spack.sizes)]
-    outputs = [(f"next_{group_name(g)}", np.dtype(g), n) for g, n in zip(spack.groups, spack.sizes)]
-    statics, helpers = {}, set()
-    body, _ = c_function("fa_engine_run", closed, inputs, outputs, part="closed loop", prefix="fa_engine",
-                         statics=statics, helpers=helpers,
-                         doc="n_intervals record intervals of the closed loop (fuzzadapt.simulation.summary)")
-    structs = []
-    for name, groups, sizes in (("params", ppack.groups, ppack.sizes), ("state", spack.groups, spack.sizes)):
-        members = "".join(f"    {_c(g)} {group_name(g)}[{max(n, 1)}];\n" for g, n in zip(groups, sizes))
-        structs.append(f"typedef struct {{\n{members or '    double unused[1];'}}} fa_engine_{name};\n")
-    call = ", ".join([f"params->{group_name(g)}" for g in ppack.groups] + [f"state->{group_name(g)}" for g in
-                     spack.groups] + [f"next->{group_name(g)}" for g in spack.groups])
-    text = "\n".join(["#include <math.h>", "#include <stdint.h>", "#include <string.h>", "",
-                      "typedef double fa_real;", "#define FA_M(fn) fn", "#define FA_C(x) ((fa_real)(x))", ""]
-                     + structs + [HELPERS[h] for h in sorted(helpers)] + [d for _, d in statics.values()] + [body]
-                     + ["void fa_engine_chunk(const fa_engine_params *params, const fa_engine_state *state, "
-                        "fa_engine_state *next);",
-                        "void fa_engine_chunk(const fa_engine_params *params, const fa_engine_state *state, "
-                        f"fa_engine_state *next)\n{{\n    fa_engine_run({call});\n}}\n"])
+    closed = jax.make_jaxpr(flat)(ppack.abstract(), ipack.abstract())
+    try:
+        text = _source(closed, ppack, ipack, opack)
+    except UnsupportedPrimitiveError as exc:
+        raise UnsupportedPrimitiveError(f"--engine c: {exc}. Run this scenario with the default engine "
+                                        "(--engine jax)") from None
     translate_s = time.perf_counter() - start
-    lib_path, build_s = compile_shared({"engine.c": text}, directory=directory)
-    engine = Engine(ppack, ptree, spack, stree, ctypes.CDLL(str(lib_path)), build_s, len(text), translate_s)
+    files = {"engine.c": text}
+    if any("native" in f for f in flags):
+        files["machine.txt"] = _machine()  # not compiled: keys the cached build by this CPU
+    lib_path, build_s = compile_shared(files, flags=flags, directory=directory)
+    engine = Engine(ppack, ptree, ipack, itree, opack, otree, ctypes.CDLL(str(lib_path)), build_s, len(text),
+                    translate_s)
     _ENGINES[key] = engine
     while len(_ENGINES) > CACHE_SIZE:
         _ENGINES.pop(next(iter(_ENGINES)))
     return engine
 
 
-def _c(dtype):
-    from .views import ctype_of
+def _params(system, bounds, window, t0, dt):
+    return (system, bounds, tuple(jnp.asarray(w) for w in window), jnp.asarray(float(t0)), jnp.asarray(float(dt)))
 
-    return ctype_of(np.dtype(dtype))
+
+def engine_for(system, bounds, window, t0, dt, total, carry, acc, stride, n_intervals, *, directory=None):
+    """The :class:`Engine` of :func:`~fuzzadapt.simulation.summary.summary_chunk` for this
+    structure: parameters ``(system, bounds, window, t0, dt)``, inputs ``(carry, acc, total)``."""
+    def fn(p, i):
+        return summary.summary_chunk(*p, stride, n_intervals, *i)
+
+    return _compile("summary", fn, _params(system, bounds, window, t0, dt), (carry, acc, jnp.asarray(total)),
+                    (stride, n_intervals), directory)
 
 
 def summarize_c(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, window=None, control_from=1.0,
@@ -144,15 +249,91 @@ def summarize_c(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, windo
     stride, total, bounds, carry = summary._prepare(system, x0, t_final, dt, t0, record_dt, bounds)
     win = summary.judging_window(t_final, window, control_from, band)
     acc = summary.summary_init(system)
-    n_intervals = min(summary.CHUNK_INTERVALS, total)
+    n_intervals = min(max(summary.CHUNK_INTERVALS, CHUNK_SAMPLES // stride), total)
     engine = engine_for(system, bounds, win, t0, dt, total, carry, acc, stride, n_intervals, directory=directory)
-    pflats = engine.ppack.pack(jax.tree_util.tree_leaves(_inputs(system, bounds, win, t0, dt, total)))
-    sflats = engine.spack.pack(jax.tree_util.tree_leaves((carry, acc)))
-    while True:
-        carry, acc = jax.tree_util.tree_unflatten(engine.stree, engine.spack.unpack(sflats))
-        if not (int(acc["intervals"]) < total and bool(acc["alive"])):
-            break
-        sflats = engine.run_chunk(pflats, sflats)
-    carry = jax.tree_util.tree_map(jnp.asarray, carry)
-    acc = jax.tree_util.tree_map(jnp.asarray, acc)
+    params = engine.params(jax.tree_util.tree_leaves(_params(system, bounds, win, t0, dt)))
+    state = (carry, acc, np.asarray(total))
+    while int(state[1]["intervals"]) < total and bool(state[1]["alive"]):
+        carry, acc = engine.call(params, jax.tree_util.tree_leaves(state))
+        state = (carry, acc, np.asarray(total))
+    carry = jax.tree_util.tree_map(jnp.asarray, state[0])
+    acc = jax.tree_util.tree_map(jnp.asarray, state[1])
     return summary.summary_values(acc, carry, bounds, win, completed=int(acc["intervals"]) == total)
+
+
+def prebuild(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, window=None, control_from=1.0,
+             band=summary.DEFAULT_BAND, bounds=None):
+    """Translate and build :func:`summarize_c`'s engine for this run now, without running it: a
+    campaign checks its first run before it writes anything (an untranslatable loop is refused
+    there), and its worker processes then find the library in the disk cache."""
+    stride, total, bounds, carry = summary._prepare(system, x0, t_final, dt, t0, record_dt, bounds)
+    win = summary.judging_window(t_final, window, control_from, band)
+    n_intervals = min(max(summary.CHUNK_INTERVALS, CHUNK_SAMPLES // stride), total)
+    return engine_for(system, bounds, win, t0, dt, total, carry, summary.summary_init(system), stride, n_intervals)
+
+
+def simulate_c(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, bounds=None, progress=None, window=None,
+               control_from=1.0, band=summary.DEFAULT_BAND, directory=None):
+    """:func:`fuzzadapt.simulation.simulate` run by the compiled C engine: the same arguments and
+    the same :class:`~fuzzadapt.simulation.SimulationResult` (its record, message and metrics;
+    ``timing["compile_s"]`` is the translation and build, 0 for a cached build)."""
+    from tqdm.auto import tqdm
+
+    from ..simulation import divergence
+    from ..simulation.chunk import run_chunk
+    from ..simulation.driver import CHUNK, initial_carry, run_settings, strong
+    from ..simulation.record import layout, unflatten_rows
+    from ..simulation.result import SimulationResult
+
+    stride, n_steps, n_rec = run_settings(t_final, dt, t0, record_dt)
+    bounds = divergence.resolve_bounds(system.controller, bounds)
+    win = summary.judging_window(t_final, window, control_from, band)
+    carry = initial_carry(system, x0, t0, dt, t_final)
+    acc = strong(summary.summary_init(system))
+    start = time.perf_counter()
+    last = np.asarray(n_rec - 1)
+
+    def fn(p, i):
+        carry_, acc_, todo, done, last_ = i
+        return run_chunk(*p, stride, carry_, acc_, todo, last_, done, capacity=CHUNK)
+
+    inputs = (carry, acc, np.asarray(0), np.asarray(0), last)
+    engine = _compile("record", fn, _params(system, bounds, win, t0, dt), inputs, (stride, CHUNK), directory)
+    params = engine.params(jax.tree_util.tree_leaves(_params(system, bounds, win, t0, dt)))
+    compile_s = time.perf_counter() - start
+
+    show = progress if progress is not None else (n_steps >= 1_000_000)
+    bar = tqdm(total=n_rec, unit="rec", disable=None if show else True, leave=False, desc="simulate (C)")
+    names = layout(system, jnp.asarray(float(t0)), jnp.asarray(float(dt)), carry)
+    pieces, done, ok_rec, ok_carry = [], 0, True, True
+    start = time.perf_counter()
+    try:
+        while done < n_rec and ok_rec and ok_carry:
+            todo = min(CHUNK, n_rec - done)
+            i, carry, acc, buf, ok_rec, ok_carry = engine.call(
+                params, jax.tree_util.tree_leaves((carry, acc, np.asarray(todo), np.asarray(done), last)))
+            i, ok_rec, ok_carry = int(i), bool(ok_rec), bool(ok_carry)
+            keep = i if ok_rec else i - 1
+            pieces.append(buf[:keep])
+            if not ok_rec:
+                failed = {k: a[0] for k, a in unflatten_rows(buf[i - 1:i], names).items()}
+            done += keep
+            bar.update(keep)
+    finally:
+        bar.close()
+    run_s = time.perf_counter() - start
+
+    record = unflatten_rows(np.concatenate(pieces), names)
+    message = "completed"
+    if not ok_rec:
+        message = divergence.message(divergence.judge_record(failed, bounds), bounds, float(failed["t"]))
+    elif not ok_carry:
+        verdict = divergence.judge_state(np.asarray(carry["x"]), carry["controller"], bounds)
+        message = divergence.message(verdict, bounds, float(t0 + int(carry["k"]) * dt))
+    acc = jax.tree_util.tree_map(jnp.asarray, acc)
+    carry = jax.tree_util.tree_map(jnp.asarray, carry)
+    return SimulationResult.from_record(
+        record, relative_degrees=system.plant.relative_degrees, success=ok_rec and ok_carry, message=message, dt=dt,
+        timing={"compile_s": compile_s, "run_s": run_s, "steps": max(done - 1, 0) * stride},
+        metrics=summary.run_metrics(acc, carry, win, outside=False))
+

@@ -5,7 +5,10 @@ of its parameters and adaptive state (the packers of :mod:`fuzzadapt.online.law`
 buffer *is* the ``.npz`` state's packing), the names of their entries, their values, and the
 traced law :func:`fuzzadapt.online.law.law_function` as a closed jaxpr for either input form:
 ``"reference"`` (``[x, t]``, the desired state from the reference, eq. (19)) or ``"yd"``
-(``[x, xd]``).
+(``[x, xd]``). For a scenario that measures the outputs only (``[measurement] measure =
+"outputs"`` with an estimator, issue 18) the law reads the measured outputs y (p entries) in place
+of x and runs the estimator first, its state part of the controller state (``estimator``,
+``started``), as :class:`~fuzzadapt.online.OnlineController` does.
 """
 
 import dataclasses
@@ -17,7 +20,7 @@ import numpy as np
 
 from ..online import OnlineController
 from ..reference import desired_at
-from ..online.law import VERDICT_WIDTH, law_function
+from ..online.law import VERDICT_WIDTH, input_width, law_function
 
 __all__ = ["LawParts", "law_parts", "group_name", "c_identifier"]
 
@@ -70,6 +73,16 @@ class LawParts:
     def has_reference(self):
         return self.online.reference is not None
 
+    @property
+    def has_estimator(self):
+        """Whether the law reads the measured outputs y and estimates x (issue 18)."""
+        return self.online.estimator is not None
+
+    @property
+    def m(self):
+        """The entries of a sample's measurement: n (the state x) or, with an estimator, p (y)."""
+        return self.p if self.has_estimator else self.n
+
     def _internals(self):
         """The online controller's packing of its law (:mod:`fuzzadapt.online.law`)."""
         o = self.online
@@ -113,8 +126,10 @@ class LawParts:
                 zip(self.online._param_names, ppack.slots, ppack.shapes)]
 
     def state_entries(self):
-        spack = self._internals()[3]
-        init = self.online.controller.initial_state()
+        stree, spack = self._internals()[2:4]
+        init = jax.tree_util.tree_unflatten(stree, spack.unpack(self.online._init_state))
+        if not self.has_estimator:
+            init = self.online.controller.initial_state()
         names = [jax.tree_util.keystr(k) for k, _ in jax.tree_util.tree_flatten_with_path(init)[0]]
         return [Entry(name, g, o, shape) for name, (g, o, _), shape in zip(names, spack.slots, spack.shapes)]
 
@@ -123,7 +138,7 @@ class LawParts:
         return tuple(int(o) for o in np.cumsum((0,) + tuple(self.online.relative_degrees[:-1])))
 
     def width(self, mode):
-        return self.n + (1 if mode == "reference" else self.n)
+        return input_width(self._internals()[4], mode, self.has_estimator)
 
     def out_width(self):
         return self.p + VERDICT_WIDTH
@@ -131,7 +146,7 @@ class LawParts:
     def jaxpr(self, mode):
         """The closed jaxpr of one sample of the law: ``(pflats..., sflats..., inp) -> (out, sflats...)``."""
         ptree, ppack, stree, spack, rdeg, bounds = self._internals()
-        law = law_function(ptree, ppack, stree, spack, rdeg, bounds, mode)
+        law = law_function(ptree, ppack, stree, spack, rdeg, bounds, mode, self.has_estimator)
         inp = jax.ShapeDtypeStruct((self.width(mode),), jnp.float64)
         return jax.make_jaxpr(law)(ppack.abstract(), spack.abstract(), inp)
 
@@ -141,7 +156,7 @@ class LawParts:
 
         def desired(pflats, inp):
             leaves = ppack.unpack(pflats)
-            _, reference = jax.tree_util.tree_unflatten(ptree, leaves[:-1])
+            reference = jax.tree_util.tree_unflatten(ptree, leaves[:-1])[1]
             return jnp.asarray(desired_at(reference, rdeg, inp[0]), dtype=jnp.float64)
 
         return jax.make_jaxpr(desired)(ppack.abstract(), jax.ShapeDtypeStruct((1,), jnp.float64))
@@ -163,5 +178,6 @@ def law_parts(source, overrides=(), *, dt=None):
         path = Path(str(source))
         recorded = str(path.resolve()) if path.is_file() else str(source)
     period = scenario.simulation.dt if dt is None else dt
-    online = OnlineController(system.controller, system.reference, dt=period, source=recorded)
+    online = OnlineController(system.controller, system.reference, dt=period, source=recorded,
+                              estimator=system.estimator)
     return LawParts(online, str(source), scenario.name)

@@ -1,7 +1,8 @@
 """The C translation of each JAX primitive, with XLA's semantics (its operation semantics:
 https://openxla.org/xla/operation_semantics).
 
-- elementwise arithmetic, comparisons, logic, <math.h> functions, ``select_n``, ``clamp`` and
+- elementwise arithmetic, comparisons, logic, <math.h> functions, ``igamma``/``igammac`` (the
+  regularised incomplete gamma functions, as XLA's Cephes form), ``select_n``, ``clamp`` and
   ``convert_element_type`` (float to integer as XLA converts: NaN to 0, saturated);
   ``max``/``min`` propagate NaN as XLA's do;
 - data movement as views of the same storage, no copy: ``reshape``, ``squeeze``,
@@ -40,6 +41,39 @@ HELPERS = {
     "fa_to_i32": ("static inline int32_t fa_to_i32(double x)\n{\n"
                   "    return x != x ? 0 : x >= 2147483647.0 ? INT32_MAX\n"
                   "         : x <= -2147483648.0 ? INT32_MIN : (int32_t)x;\n}"),
+    # P(a, x) (upper = 0) or Q(a, x) = 1 - P (upper = 1), the regularised incomplete gamma functions, as
+    # XLA computes them (Cephes' igam, igamc): the power series for x <= max(1, a), else the continued fraction
+    "fa_igamma": (
+        "static fa_real fa_igamma(fa_real a, fa_real x, int upper)\n{\n"
+        "    const fa_real eps = FA_C(1.1102230246251565e-16), big = FA_C(4503599627370496.0);\n"
+        "    fa_real ax, ans, c, r, y, z, pk, pkm1, pkm2, qk, qkm1, qkm2, t;\n"
+        "    int n;\n"
+        "    if (x != x || a != a || x < 0 || a <= 0)\n        return NAN;\n"
+        "    if (x == 0)\n        return upper ? FA_C(1.0) : FA_C(0.0);\n"
+        "    if (isinf(x))\n        return upper ? FA_C(0.0) : FA_C(1.0);\n"
+        "    ax = a * FA_M(log)(x) - x - FA_M(lgamma)(a);\n"
+        "    if (ax < FA_C(-709.78271289338397))\n"
+        "        return (x < a) != (upper != 0) ? FA_C(0.0) : FA_C(1.0);\n"
+        "    ax = FA_M(exp)(ax);\n"
+        "    if (x <= FA_C(1.0) || x <= a) {\n"
+        "        r = a; c = FA_C(1.0); ans = FA_C(1.0);\n"
+        "        for (n = 0; n < 2000; ++n) {\n"
+        "            r += FA_C(1.0); c *= x / r; ans += c;\n"
+        "            if (c <= ans * eps)\n                break;\n"
+        "        }\n"
+        "        return upper ? FA_C(1.0) - ans * ax / a : ans * ax / a;\n"
+        "    }\n"
+        "    y = FA_C(1.0) - a; z = x + y + FA_C(1.0); c = FA_C(0.0);\n"
+        "    pkm2 = FA_C(1.0); qkm2 = x; pkm1 = x + FA_C(1.0); qkm1 = z * x; ans = pkm1 / qkm1;\n"
+        "    for (n = 0; n < 2000; ++n) {\n"
+        "        c += FA_C(1.0); y += FA_C(1.0); z += FA_C(2.0);\n"
+        "        pk = pkm1 * z - pkm2 * (y * c); qk = qkm1 * z - qkm2 * (y * c);\n"
+        "        if (qk != 0) { r = pk / qk; t = FA_M(fabs)((ans - r) / r); ans = r; } else { t = FA_C(1.0); }\n"
+        "        pkm2 = pkm1; pkm1 = pk; qkm2 = qkm1; qkm1 = qk;\n"
+        "        if (FA_M(fabs)(pk) > big) { pkm2 *= eps; pkm1 *= eps; qkm2 *= eps; qkm1 *= eps; }\n"
+        "        if (t <= eps)\n            break;\n"
+        "    }\n"
+        "    return upper ? ans * ax : FA_C(1.0) - ans * ax;\n}"),
     "fa_idiv": ("static inline int64_t fa_idiv(int64_t a, int64_t b)\n{\n"
                 "    return b == 0 ? -1 : (a == INT64_MIN && b == -1) ? INT64_MIN : a / b;\n}"),
     "fa_irem": ("static inline int64_t fa_irem(int64_t a, int64_t b)\n{\n"
@@ -198,6 +232,9 @@ def _binary_expr(tr, name, dtype):
             return lambda x, y: f"{h}({x}, {y})"
         op = ">" if name == "max" else "<"
         return lambda x, y: f"({x} {op} {y} ? {x} : {y})"
+    if name in ("igamma", "igammac") and dtype == np.float64:
+        h, upper = tr.helper("fa_igamma"), int(name == "igammac")
+        return lambda a, x: f"{h}({a}, {x}, {upper})"
     if name in ("pow", "atan2", "nextafter") and f:
         fn = _math(name, dtype)
         return lambda x, y: f"{fn}({x}, {y})"
@@ -207,7 +244,7 @@ def _binary_expr(tr, name, dtype):
 _UNARY = set(_UNARY_MATH) | {"neg", "abs", "sign", "is_finite", "not", "square", "rsqrt", "logistic", "round",
                              "integer_pow", "reduce_precision", "convert_element_type"}
 _BINARY = {"add", "add_any", "sub", "mul", "div", "rem", "pow", "max", "min", "atan2", "nextafter", "and", "or", "xor",
-           "eq", "ne", "lt", "le", "gt", "ge"}
+           "eq", "ne", "lt", "le", "gt", "ge", "igamma", "igammac"}
 
 
 def _ones(view):
@@ -548,15 +585,18 @@ def _tile(tr, eqn, ins):
 def _dynamic_update_slice(tr, eqn, ins):
     dtype, shape = _aval(eqn)
     view, update = ins[0], ins[1]
-    out = tr.declare(dtype, shape)
-    tr.copy_into(out, view)
+    if view.contiguous() and update.size and not (update.bases() & {view.base}) and tr.donatable(view):
+        out = tr.in_place(view)  # the operand is read by nothing after: its array takes the update
+    else:
+        out = tr.declare(dtype, shape)
+        tr.copy_into(out, view)
     if update.size == 0:
         return [out]
     starts = [_clamped(tr, s, shape[d] - update.shape[d]) for d, s in enumerate(ins[2:])]
     if out.scalar:
         tr.copy_into(out, update)
         return [out]
-    offset = 0
+    offset = out.offset
     for s, st in zip(starts, out.strides):
         offset = _offset_plus(offset, s * st if isinstance(s, int) else (s if st == 1 else f"{s} * {st}"))
     tr.copy_into(_region(out, update.shape, offset, out.strides), update)
@@ -653,12 +693,14 @@ def _scatter(tr, eqn, ins):
     dn = eqn.params["dimension_numbers"]
     mode = _mode(eqn.params)
     combine = _SCATTER[eqn.primitive.name]
-    out = tr.declare(dtype, shape)
-    tr.copy_into(out, operand)
+    if operand.contiguous() and operand.offset == 0 and not ((updates.bases() | indices.bases()) & {operand.base}) \
+            and tr.donatable(operand):
+        out = tr.in_place(operand)  # the operand is read by nothing after: its array takes the updates
+    else:
+        out = tr.declare(dtype, shape)
+        tr.copy_into(out, operand)
     if updates.size == 0:
         return [out]
-    if out.scalar:
-        tr.fail("a scatter into a one-element array has no C translation")
     window_dims = tuple(dn.update_window_dims)
     scatter_dims = [d for d in range(len(updates.shape)) if d not in window_dims]
     window = [d for d in range(len(shape)) if d not in dn.inserted_window_dims and d not in dn.operand_batching_dims]
@@ -684,7 +726,8 @@ def _scatter(tr, eqn, ins):
         for j, d in enumerate(window):
             terms.append((iv[window_dims[j]], d))
         flat = [f"{t} * {out.strides[d]}" if out.strides[d] != 1 else t for t, d in terms]
-        target = f"{out.base}[{' + '.join(flat) if flat else '0'}]"
+        # a one-element operand is a scalar variable: every in-bounds index is its element
+        target = out.base if out.scalar else f"{out.base}[{' + '.join(flat) if flat else '0'}]"
         value = tr.element(upd, iv, upd_strides)
         if combine is None:
             stmt = f"{target} = {value};"
@@ -886,19 +929,47 @@ def _carry(tr, views):
     return out
 
 
+def _aligned(view, target):
+    """Whether every read of ``target``'s array in the fused expression ``view`` is of the element
+    at the same flat index (so the expression may be written into ``target`` as it is computed)."""
+    if view.lazy is not None:
+        return all(_aligned(s, target) for s in view.lazy[1])
+    if view.value is not None or view.text is not None or view.base != target.base:
+        return True
+    return tuple(view.shape) == tuple(target.shape) and view.contiguous() and view.offset == target.offset \
+        and not view.scalar
+
+
 def _update_carry(tr, carry, new):
-    """``carry = new``, all at once (a new value that reads the carry is copied first)."""
-    bases = {c.base for c in carry}
+    """``carry = new``, all at once, with no copy where it can be avoided: a fused new value that
+    reads no other slot's array, and whose own slot nobody else reads, is computed straight into
+    its slot (``theta += ...`` in place); a new value that is the slot itself (updated in place
+    by ``dynamic_update_slice``) costs nothing; a new value that reads another slot is copied
+    first, so that every new value is computed from the old carry."""
+    bases = {c.base for c in carry if not c.scalar}
+    reads = [v.bases() & bases for v in new]
+    direct = []
+    for i, (c, v) in enumerate(zip(carry, new)):
+        ok = (v.lazy is not None and not c.scalar and c.size > 1 and tuple(v.shape) == tuple(c.shape)
+              and reads[i] <= {c.base} and _aligned(v, c)
+              and not any(c.base in reads[j] for j in range(len(new)) if j != i))
+        direct.append(ok)
     staged = []
-    for c, v in zip(carry, new):
+    for c, v, ok in zip(carry, new, direct):
+        if ok:
+            staged.append(v)
+            continue
         if v.lazy is not None:
             v = tr.stored(v)
-        if v.size and v.value is None and v.base in bases and v.key() != c.key():
+        if v.size and v.value is None and v.base in bases and not v.same_storage(c):
             staged.append(tr.compute(v.dtype, v.shape, [v], lambda a: a, hint="t"))
         else:
             staged.append(v)
-    for c, v in zip(carry, staged):
-        if c.size and v.key() != c.key():
+    for c, v, ok in zip(carry, staged, direct):  # first the new values read from the old carry
+        if ok:
+            tr.copy_into(c, v)
+    for c, v, ok in zip(carry, staged, direct):
+        if not ok and c.size and not v.same_storage(c):
             tr.copy_into(c, v)
 
 
@@ -930,7 +1001,7 @@ def _while(tr, eqn, ins, number):
     cconsts, bconsts, init = ins[:cn], ins[cn:cn + bn], ins[cn + bn:]
     tr.comment(f"{number} while")
     carry = _carry(tr, init)
-    with tr.block("for (;;)"):
+    with tr.block("for (;;)"), tr.protecting(list(cconsts) + list(bconsts)):
         (pred,) = tr.run(p["cond_jaxpr"].jaxpr, p["cond_jaxpr"].consts, list(cconsts) + carry, label=f"{number}.c.")
         tr.line(f"if (!{_index_text(tr, pred)}) break;")
         new = tr.run(p["body_jaxpr"].jaxpr, p["body_jaxpr"].consts, list(bconsts) + carry, label=f"{number}.b.")
@@ -944,11 +1015,22 @@ def _scan(tr, eqn, ins, number):
     nc, ncarry, length, reverse = p["num_consts"], p["num_carry"], int(p["length"]), bool(p["reverse"])
     consts, init, xs = ins[:nc], ins[nc:nc + ncarry], ins[nc + ncarry:]
     tr.comment(f"{number} scan over {length}")
+    if length == 1:  # one pass (a record interval of one step): the body inline, no carry to copy in and out
+        slices = [constant_view(np.asarray(x.value)[0]) if x.value is not None else
+                  View(x.dtype, x.shape[1:], x.base, x.offset, (0,) * (len(x.shape) - 1), x.scalar, text=x.text)
+                  if x.scalar or x.text is not None else x.with_layout(x.shape[1:], x.offset, x.strides[1:])
+                  for x in xs]
+        res = tr.run(p["jaxpr"].jaxpr, p["jaxpr"].consts, list(consts) + list(init) + slices, label=f"{number}.")
+        ys = []
+        for k, r in enumerate(res[ncarry:]):
+            dtype, shape = _aval(eqn, ncarry + k)
+            ys.append(_reshaped(tr, r, shape))
+        return list(res[:ncarry]) + ys
     carry = _carry(tr, init)
     ys = [tr.declare(*_aval(eqn, k), "ys") for k in range(ncarry, len(eqn.outvars))]
     xs = [tr.addressable(x) for x in xs]
     k = tr.name("k")
-    with tr.block(f"for (int {k} = 0; {k} < {length}; ++{k})"):
+    with tr.block(f"for (int {k} = 0; {k} < {length}; ++{k})"), tr.protecting(list(consts) + list(xs)):
         at = f"({length - 1} - {k})" if reverse else k
         slices = []
         for x in xs:

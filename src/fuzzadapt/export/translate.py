@@ -13,6 +13,10 @@ the paper is written here. :class:`Translator` walks a jaxpr in order and asks
   inlined, and ``cond``, ``while`` and ``scan`` become C blocks and loops of fixed-size arrays;
 - every value is a :class:`~.views.View`: data movement is a new view of the same array, and an
   elementwise result read once is not stored but written into the loop that reads it (fusion);
+- an update whose operand nothing reads afterwards (``dynamic_update_slice``, ``scatter``, a
+  loop's new carry) is made in the operand's array (:meth:`Translator.donatable`: liveness over
+  every jaxpr being translated), as XLA updates buffers in place: the compiled engine's delay
+  history and adaptive state are not copied at every step;
 - each declaration carries its equation's number in the jaxpr and primitive; a comment above the
   code gives the source line JAX recorded (``eqn.source_info``), and ``/* with ... */`` those of
   the expressions fused into a statement.
@@ -22,6 +26,7 @@ primitive, the part being translated (the controller, the plant, ...) and the so
 """
 
 import contextlib
+import dataclasses
 import functools
 import os
 
@@ -117,6 +122,9 @@ class Translator:
         self.current = None  # "number primitive" of the equation whose results are declared now
         self.outer = None  # the source line of the call being inlined
         self.fused = []  # the source lines of the fused expressions written into the statement being made
+        self.declared = set()  # the arrays declared here (writable in place; not the inputs, not the tables)
+        self.frames = []  # per jaxpr being translated (innermost last): (env, uses still to come)
+        self.protected = []  # arrays no update may write: what a loop body reads again at every pass
 
     # --- text -----------------------------------------------------------------------------------
 
@@ -206,7 +214,50 @@ class Translator:
             self.line(f"{ctype} {view.base} = {'0' if init is None else init};{note}")
         else:
             self.line(f"{ctype} {view.base}[{view.size}];{note}")
+            self.declared.add(view.base)
         return view
+
+    def donatable(self, view, rescue=True):
+        """Whether ``view``'s array may be written in place now: an array declared here, read by
+        no value still to be read in any jaxpr being translated (liveness: each jaxpr's remaining
+        uses, the enclosing ones' as of the call or loop being translated). With ``rescue``, small
+        values of the innermost jaxpr that still read the array (a row sliced out of a history
+        before the history is updated) are copied out first, as XLA copies them, when they hold
+        at most a quarter of its size."""
+        if view.lazy is not None or view.value is not None or view.text is not None or view.scalar \
+                or view.base not in self.declared or any(view.base in p for p in self.protected):
+            return False
+        blockers = []
+        for depth, (env, remaining) in enumerate(self.frames):
+            for var, count in remaining.items():
+                if count > 0 and var in env and view.base in env[var].bases():
+                    if depth != len(self.frames) - 1 or not rescue:
+                        return False
+                    blockers.append(var)
+        if not blockers:
+            return True
+        env = self.frames[-1][0]
+        if 4 * sum(env[v].size for v in blockers) > view.size:
+            return False
+        for v in blockers:
+            old = env[v]
+            env[v] = self.compute(old.dtype, old.shape, [old], lambda a: a, hint="r")
+        return True
+
+    @contextlib.contextmanager
+    def protecting(self, views):
+        """No update in place of the arrays ``views`` read while translating a loop's body: the
+        loop's constants (and a scan's xs), read again at every pass."""
+        self.protected.append(set().union(*[v.bases() for v in views]) if views else set())
+        try:
+            yield
+        finally:
+            self.protected.pop()
+
+    def in_place(self, view):
+        """``view`` as the result of an update in place of its array (a new version)."""
+        self.counter += 1
+        return dataclasses.replace(view, version=self.counter)
 
     def table(self, value):
         """The name of a ``static const`` table holding a constant array."""
@@ -445,13 +496,21 @@ class Translator:
         for v in jaxpr.invars:  # a fused input read more than once is computed once, here
             if env[v].lazy is not None and uses.get(v, 0) != 1:
                 env[v] = self.stored(env[v])
-        for k, (index, eqn, invars) in enumerate(eqns):
-            if not live[k]:
-                continue
-            self._equation(env, eqn, invars, f"{label}{index}")
-            for v in eqn.outvars:
-                if not isinstance(v, DropVar) and env[v].lazy is not None and uses.get(v, 0) != 1:
-                    env[v] = self.stored(env[v])
+        remaining = dict(uses)
+        self.frames.append((env, remaining))
+        try:
+            for k, (index, eqn, invars) in enumerate(eqns):
+                if not live[k]:
+                    continue
+                for a in invars:  # what is still to be read once this equation has read its operands
+                    if not isinstance(a, Literal):
+                        remaining[a] -= 1
+                self._equation(env, eqn, invars, f"{label}{index}")
+                for v in eqn.outvars:
+                    if not isinstance(v, DropVar) and env[v].lazy is not None and uses.get(v, 0) != 1:
+                        env[v] = self.stored(env[v])
+        finally:
+            self.frames.pop()
         outs = []
         for v, keep in zip(outvars, needed):
             outs.append(self.literal_or_view(env, v) if keep else None)

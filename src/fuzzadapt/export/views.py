@@ -4,8 +4,11 @@ or a constant, and the C spelling of its type and of a constant.
 Every value of the translated jaxpr is a :class:`View`: ``base[offset + i_0 s_0 + ... ]`` over its
 shape. The data-movement primitives (reshape, squeeze, broadcast_in_dim, slice, transpose, rev,
 dynamic_slice) only make a new view of the same storage, so they cost nothing in C; the
-computing primitives write a fresh contiguous array (or a scalar variable). Values are never
-written twice (a jaxpr is in SSA form), so sharing storage between views is safe.
+computing primitives write a fresh contiguous array (or a scalar variable). A jaxpr is in SSA
+form, so sharing storage between views is safe; the one exception is an update in place
+(``dynamic_update_slice``, ``scatter``, a loop's new carry), which the translator makes only when
+no value still to be read uses the array (:meth:`.translate.Translator.donatable`), and which
+bumps the view's ``version`` so that no earlier result is taken for a new one.
 """
 
 import dataclasses
@@ -90,6 +93,7 @@ class View:
     value: object = dataclasses.field(default=None, compare=False, hash=False)
     text: str | None = None  # the C text of a scalar constant
     lazy: object = dataclasses.field(default=None, compare=False, hash=False)  # (expr, sources, ops, origin): fused
+    version: int = 0  # bumped when the storage is written in place (a new value in the same array)
 
     @property
     def size(self):
@@ -107,7 +111,22 @@ class View:
         """What identifies the data this view reads (for common-subexpression elimination)."""
         if self.value is not None:
             return ("const", self.dtype.str, self.shape, np.asarray(self.value).tobytes())
-        return (self.base, self.offset, self.strides, self.shape, self.scalar, self.dtype.str)
+        return (self.base, self.offset, self.strides, self.shape, self.scalar, self.dtype.str, self.version)
+
+    def same_storage(self, other):
+        """Whether both views read the same elements of the same array (whatever their versions)."""
+        return self.key()[:-1] == other.key()[:-1] if self.value is None and other.value is None else False
+
+    def bases(self):
+        """The names of the arrays this view reads (through a fused expression's sources too)."""
+        if self.lazy is not None:
+            out = set()
+            for s in self.lazy[1]:
+                out |= s.bases()
+            return out
+        if self.value is not None or self.text is not None or self.base is None:
+            return set()
+        return {self.base}
 
     def contiguous(self):
         """Whether the view reads ``base[offset + i]`` for its row-major flat index i."""

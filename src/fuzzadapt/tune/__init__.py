@@ -155,7 +155,7 @@ def _validation(spec, objective, best, engine, quick):
 
 
 def run(spec, out=None, *, trials=None, method="cmaes", workers=None, batch=None, dask=None, storage=None,
-        force=False, quick=False, progress=True, figures=None):
+        force=False, quick=False, progress=True, figures=None, compute="jax"):
     """Tune (or resume tuning) the values of ``spec`` (a file, a shipped spec's name or a dict).
 
     ``method``: ``"cmaes"`` (default; each population one campaign on the engine that
@@ -165,7 +165,9 @@ def run(spec, out=None, *, trials=None, method="cmaes", workers=None, batch=None
     ``OUT/tune.db``; with neither ``out`` nor ``storage``, in memory), so a tuning interrupted and
     started again continues. With ``out``: ``tuned.toml``, ``tune.md``, ``tune-history.png`` (in
     the formats of ``figures``, a :class:`~fuzzadapt.plotting.FigureFiles`), ``trials.parquet`` and
-    ``validation.parquet`` are written there at the end. Returns a :class:`TuneResult`.
+    ``validation.parquet`` are written there at the end. ``compute``: ``"jax"`` (default) or
+    ``"c"``, CMA-ES's runs on the compiled C engine (``--engine c``; the gradient method is JAX's).
+    Returns a :class:`TuneResult`.
     """
     from pathlib import Path
 
@@ -189,6 +191,9 @@ def run(spec, out=None, *, trials=None, method="cmaes", workers=None, batch=None
     if method == "gradient" and (workers not in (None, 1) or dask is not None or batch is not None):
         raise ConfigError("--method gradient runs in this process with the conditions vmapped: drop "
                           "--workers, --batch and --dask")
+    if method == "gradient" and compute != "jax":
+        raise ConfigError("--method gradient differentiates through the JAX loop: drop --engine c (CMA-ES runs "
+                          "on either engine)")
     out = None if out is None else Path(out)
     conds = _training(spec, quick)
     objective = Objective.of(spec)
@@ -196,7 +201,7 @@ def run(spec, out=None, *, trials=None, method="cmaes", workers=None, batch=None
     if method == "gradient":
         point = tuple((p.path, p.from_unit(u)) for p, u in zip(spec.params, start_values))
         check_differentiable(prepare(conds.settings, conds.values[0] + point)[0], spec.source)
-    engine = make_engine(1 if method == "gradient" else workers, batch, dask)
+    engine = make_engine(1 if method == "gradient" else workers, batch, dask, compute)
     try:
         url = storage_url(out, storage) if (out is not None or storage is not None) else None
         if out is not None and storage is None:

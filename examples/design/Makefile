@@ -1,0 +1,31 @@
+# The evidence of docs/design.md (issue 21): `fuzzadapt design` on four plants at 1 kHz, both control
+# directions, a 3-minute tuning budget each, validated on 64 held-out draws over 120 s. Each design
+# writes outputs/<plant>/designed.toml and design.md and fills its region of docs/design.md.
+# Run from this folder with the project's virtual environment (or FUZZADAPT=...):
+#   make docs       # the four designs, one after another (6-20 minutes each on the loaded 2-core machine)
+#   make robot      # one of them
+FUZZADAPT ?= ../../.venv/bin/fuzzadapt
+OUT ?= outputs
+DOCS ?= ../../docs/design.md
+BUDGET ?= 3m
+DESIGN = $(FUZZADAPT) design --dt 1e-3 --budget $(BUDGET) --workers 2 --force --docs $(DOCS)
+
+docs: robot pendulums arm-belt flexible-joint
+
+robot:
+	uptime
+	$(DESIGN) robot.toml --out $(OUT)/robot --compare robot-deadzone-tuned-1khz --compare robot-deadzone-robust-1khz
+
+pendulums:
+	uptime
+	$(DESIGN) pendulums.toml --out $(OUT)/pendulums --compare pendulums-deadzone-tuned-1khz
+
+arm-belt:
+	uptime
+	$(DESIGN) arm-belt.toml --out $(OUT)/arm-belt
+
+flexible-joint:
+	uptime
+	$(DESIGN) flexible-joint.toml --out $(OUT)/flexible-joint
+
+.PHONY: docs robot pendulums arm-belt flexible-joint

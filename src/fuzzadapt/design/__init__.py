@@ -1,0 +1,31 @@
+"""``fuzzadapt design PLANT.toml``: a working controller for a new plant, from the plant alone (issue 21).
+
+The design is the existing layers in a row (docs/design.md):
+
+1. **check** (:mod:`fuzzadapt.check`): the paper's assumptions on the plant with the preset's
+   controller; a failed check (Lemma 1, ...) stops the design with the verdicts;
+2. **scales and preset** (:mod:`fuzzadapt.config.presets`): the fuzzy domains from the reference
+   and the expected state ranges, the gains from the input-gain bounds, the widths and dead-zones
+   from the sample rate and the noise; the preset is ``robust`` at 10 kHz and faster,
+   ``robust-1khz`` otherwise, unless the file names one;
+3. **ranges**: a run of the preset in each direction; a fuzzy interval the states or the controls
+   left is widened to hold them;
+4. **tuning** (:mod:`fuzzadapt.tune.cma` on the campaign engine): gamma1, k1, lambda, the robust
+   width and gamma0 (those the file does not fix) by CMA-ES within the budget, over both control
+   directions (unless the file's own ``[plant]`` writes ``direction``), Latin-hypercube draws of
+   the initial state around the reference and of every ``params`` entry written with a range
+   (``m = { value = 1.39, range = [1.2, 1.6] }``), with the file's conditions, measurement,
+   estimator and limits as they are;
+5. **validation** on held-out draws of the same boxes: the tuned candidate, the preset, the
+   paper's laws (the ``paper`` preset) and each ``--compare`` configuration; the tuned candidate
+   is chosen if it keeps 95 % of the runs bounded, else the preset, else the design fails.
+
+Modules: :mod:`.inputs` (options, the plant file, ranges), :mod:`.search` (conditions, cost,
+budgeted CMA-ES), :mod:`.core` (:func:`design`), :mod:`.outputs` (``designed.toml``,
+``design.md``, the ``--docs`` region), :mod:`.command` (the CLI's work).
+"""
+
+from .core import Design, DesignRejected, NoCandidatePasses, Settings, chosen_tables, design
+from .inputs import parse_budget
+
+__all__ = ["design", "Design", "DesignRejected", "NoCandidatePasses", "Settings", "chosen_tables", "parse_budget"]

@@ -1,0 +1,129 @@
+"""What ``fuzzadapt design`` reads: the options (``--dt``, ``--budget``), the plant file, the
+parameter ranges it gives and the start of the design (the plant's tables with a preset resolved).
+
+Every check here runs before anything is computed or written; a bad option or file is a
+:class:`~fuzzadapt.errors.ConfigError` naming it (the command's exit 2).
+"""
+
+import dataclasses
+import math
+import re
+
+from ..errors import ConfigError
+
+__all__ = ["parse_budget", "check_dt", "PlantFile", "read_plant_file", "param_ranges", "preset_for_dt",
+           "DEFAULT_DT", "DEFAULT_BUDGET_S"]
+
+DEFAULT_DT = 1.0e-3
+DEFAULT_BUDGET_S = 180.0
+
+_BUDGET = re.compile(r"^\s*([0-9]+(?:\.[0-9]*)?|\.[0-9]+)\s*(s|m|min|h)?\s*$")
+
+
+def parse_budget(text):
+    """``"3m"``, ``"90s"``, ``"180"`` (seconds), ``"0.5h"`` -> seconds (a ConfigError names ``--budget``)."""
+    if isinstance(text, (int, float)) and not isinstance(text, bool):
+        seconds = float(text)
+    else:
+        m = _BUDGET.match(str(text))
+        if not m:
+            raise ConfigError(f"--budget: expected a duration such as 3m, 90s or 180 (seconds), got {text!r}")
+        seconds = float(m.group(1)) * {None: 1, "s": 1, "m": 60, "min": 60, "h": 3600}[m.group(2)]
+    if not (math.isfinite(seconds) and seconds > 0):
+        raise ConfigError(f"--budget: must be a positive duration, got {text!r}")
+    return seconds
+
+
+def check_dt(dt):
+    """``--dt``: a positive finite sample period in seconds, at most 0.1 s."""
+    if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (math.isfinite(dt) and 0 < dt <= 0.1):
+        raise ConfigError(f"--dt: must be a sample period in seconds, 0 < dt <= 0.1, got {dt!r}")
+    return float(dt)
+
+
+def preset_for_dt(dt):
+    """The preset a design starts from at sample period ``dt``: ``robust`` for 10 kHz and faster
+    (dt <= 3e-4 s), ``robust-1khz`` otherwise (docs/robustness.md measured both)."""
+    return "robust" if dt <= 3e-4 else "robust-1khz"
+
+
+@dataclasses.dataclass(frozen=True)
+class PlantFile:
+    """The plant file of a design: its label, its merged tables without a controller (``tables``),
+    the controller keys the file itself gives (kept as they are: explicit values win), the preset
+    it names (or None), the parameter ranges (``{path: (low, high)}``) and the control directions
+    to design for: both, unless the file's own ``[plant]`` writes ``direction`` (a direction
+    inherited from a ``base`` is not the file's: the design covers both)."""
+
+    label: str
+    tables: dict
+    explicit_controller: dict
+    preset: str | None
+    ranges: dict
+    directions: tuple
+
+
+def param_ranges(data, label):
+    """``{"<section>.params.<name>": (low, high)}`` of every ``params`` entry written ``{ value = v,
+    range = [low, high] }`` (the checks of :func:`fuzzadapt.config.schema._ranged_params`: a range
+    that excludes its value is a ConfigError naming it)."""
+    from ..config.schema import _ranged_params
+
+    out = {}
+    for section, table in data.items():
+        if not isinstance(table, dict) or not isinstance(table.get("params"), dict):
+            continue
+        try:
+            _ranged_params(table["params"])
+        except ValueError as exc:
+            raise ConfigError(f"{label}: {section}.params: {exc}") from None
+        for name, entry in table["params"].items():
+            if isinstance(entry, dict):
+                out[f"{section}.params.{name}"] = (float(entry["range"][0]), float(entry["range"][1]))
+    return out
+
+
+def _as_values(data):
+    """``data`` with every ranged param replaced by its value (what the runs and designed.toml use)."""
+    out = {}
+    for section, table in data.items():
+        if isinstance(table, dict) and isinstance(table.get("params"), dict):
+            params = {k: (float(v["value"]) if isinstance(v, dict) else v) for k, v in table["params"].items()}
+            table = dict(table) | {"params": params}
+        out[section] = table
+    return out
+
+
+def read_plant_file(source):
+    """The :class:`PlantFile` of ``source`` (a scenario file or a shipped name; its ``[controller]``
+    may be left out). The controller of a deeper ``base`` is not the design's: only the keys the file
+    itself writes are kept."""
+    from ..config.base import base_chain, merge_chain
+
+    chain = base_chain(str(source))
+    label = chain[0].label
+    own = chain[0].tables.get("controller", {})
+    if not isinstance(own, dict):
+        raise ConfigError(f"{label}: controller: must be a table")
+    own = dict(own)
+    preset = own.pop("preset", None)
+    if preset is not None and not isinstance(preset, str):
+        raise ConfigError(f"{label}: controller.preset: a preset is named by a string, got {preset!r}")
+    kind = own.pop("kind", "nussbaum")
+    if kind != "nussbaum":
+        raise ConfigError(f"{label}: controller.kind: fuzzadapt design designs controller 1 (kind = \"nussbaum\"), "
+                          f"the file has kind = \"{kind}\"")
+    stripped = [link._replace(tables={k: v for k, v in link.tables.items() if k != "controller"})
+                for link in chain]
+    merged = merge_chain(stripped)
+    if "plant" not in merged:
+        raise ConfigError(f"{label}: plant: the file has no [plant] table")
+    for key in ("actuator",):
+        if key not in merged:
+            raise ConfigError(f"{label}: {key}: the file has no [{key}] table (the actuator is part of the plant)")
+    ranges = param_ranges(merged, label)
+    own_plant = chain[0].tables.get("plant", {})
+    fixed = own_plant.get("direction") if isinstance(own_plant, dict) else None
+    directions = (fixed,) if fixed in (1, -1) and type(fixed) is int else (1, -1)
+    return PlantFile(label=label, tables=_as_values(merged), explicit_controller=own, preset=preset,
+                     ranges=ranges, directions=directions)

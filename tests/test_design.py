@@ -1,0 +1,268 @@
+"""Presets (``[controller] preset``), ranged params and ``fuzzadapt design`` (issue 21).
+
+Fast: the presets' properties on the shipped plants (no simulation), the params syntax, the design
+command end to end on a small plant with ``--quick`` (in this process, one worker), and its bad
+inputs. The full-size designs of docs/design.md are the command's (`examples/design/Makefile`).
+"""
+
+import math
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from fuzzadapt.config import build, load_scenario, parse_scenario, scenario_data
+from fuzzadapt.config.presets import PRESETS, plant_scales, resolve
+from fuzzadapt.errors import ConfigError
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "design"
+
+
+def _write(path, text):
+    path.write_text(text)
+    return path
+
+
+def _preset_file(tmp_path, base, preset, extra=""):
+    return _write(tmp_path / "p.toml", f'base = "{base}"\nname = "p"\n[simulation]\ndt = 1.0e-3\n'
+                                        f'[controller]\npreset = "{preset}"\n{extra}')
+
+
+def _close(a, b, rtol=1e-3):
+    if isinstance(a, list):
+        return len(a) == len(b) and all(_close(x, y, rtol) for x, y in zip(a, b))
+    if isinstance(a, dict):
+        return set(a) == set(b) and all(_close(a[k], b[k], rtol) for k in a)
+    if isinstance(a, float) or isinstance(b, float):
+        return math.isclose(float(a), float(b), rel_tol=rtol, abs_tol=1e-12)
+    return a == b
+
+
+# --- presets -------------------------------------------------------------------------------------
+
+def test_robust_1khz_preset_on_the_robot_is_the_shipped_configuration(tmp_path):
+    """The preset's constants are the robot's values over the robot's scales: resolved on
+    robot-deadzone it gives back robot-deadzone-robust-1khz (every gain, width, modification and
+    fuzzy interval, within 0.1 %)."""
+    preset = load_scenario(str(_preset_file(tmp_path, "robot-deadzone", "robust-1khz"))).controller
+    shipped = load_scenario("robot-deadzone-robust-1khz").controller
+    a, b = preset.model_dump(), shipped.model_dump()
+    assert _close(a, b), {k: (a[k], b[k]) for k in a if not _close(a[k], b[k])}
+
+
+def test_robust_preset_at_10khz_is_robot_deadzone_robust(tmp_path):
+    path = _write(tmp_path / "p.toml", 'base = "robot-deadzone"\nname = "p"\n[controller]\npreset = "robust"\n')
+    a = load_scenario(str(path)).controller.model_dump()
+    b = load_scenario("robot-deadzone-robust").controller.model_dump()
+    assert _close(a, b), {k: (a[k], b[k]) for k in a if not _close(a[k], b[k])}
+
+
+def test_a_scaled_reference_scales_the_domains_and_widths(tmp_path):
+    """Twice the reference's amplitude: twice the state domains, twice the robust width and the
+    dead-zones (in units of S); lambda (the bandwidth) is unchanged."""
+    data, _ = scenario_data("pendulums-deadzone")
+    data = data | {"simulation": {"dt": 1e-3}}
+    scaled = data | {"reference": dict(data["reference"]) | {"amplitude": [2.0, 2.0]}}
+    one, two = (resolve("robust-1khz", plant_scales(d, "t")) for d in (data, scaled))
+    for f1, f2 in zip(one["fuzzy"], two["fuzzy"]):
+        for name, i1, i2 in zip(f1["inputs"], f1["intervals"], f2["intervals"]):
+            if name.startswith("x"):
+                assert _close([2 * x for x in i1], i2), (name, i1, i2)
+    assert _close(2 * one["robust_width"], two["robust_width"])
+    assert _close([2 * x for x in one["modifications"]["deadzone"]], two["modifications"]["deadzone"])
+    assert _close(one["lambda"], two["lambda"])
+
+
+def test_a_larger_input_gain_gives_smaller_gains(tmp_path):
+    """G three times larger (inertias / 3): kappa three times larger, k1, gamma1, gamma0 a third."""
+    data, _ = scenario_data("pendulums-deadzone")
+    data = data | {"simulation": {"dt": 1e-3}}
+    params = dict(data["plant"]["params"])
+    light = data | {"plant": dict(data["plant"]) | {"params": params | {"J1": params["J1"] / 3,
+                                                                      "J2": params["J2"] / 3}}}
+    s1, s3 = plant_scales(data, "t"), plant_scales(light, "t")
+    assert _close(3 * s1.kappa, s3.kappa)
+    one, three = resolve("robust-1khz", s1), resolve("robust-1khz", s3)
+    for key in ("k1", "gamma1", "gamma0"):
+        assert _close([x / 3 for x in one[key]], three[key], rtol=2e-3), key
+
+
+def test_noise_raises_the_widths_to_three_standard_deviations():
+    data, _ = scenario_data("pendulums-deadzone")
+    data = data | {"simulation": {"dt": 1e-3}, "conditions": {"noise_std": [0.0, 0.5, 0.0, 0.5]}}
+    out = resolve("robust-1khz", plant_scales(data, "t"))
+    assert out["robust_width"] == pytest.approx(1.5, rel=1e-3)
+    assert out["modifications"]["deadzone"] == pytest.approx([1.5, 1.5], rel=1e-3)
+
+
+def test_explicit_values_override_a_preset_and_a_deeper_base_does_not(tmp_path):
+    path = _preset_file(tmp_path, "robot-deadzone", "robust-1khz", "lambda = [3.0, 3.0]\n")
+    c = load_scenario(str(path)).controller
+    assert list(c.lam) == [3.0, 3.0]  # the file's own value
+    assert list(c.k1) == [8.0, 8.0] and c.robust == "tanh"  # the preset's, not robot-deadzone's k1 = 2, Sign
+    above = _write(tmp_path / "above.toml", 'base = "p.toml"\nname = "q"\n[controller]\nk1 = [4.0, 4.0]\n')
+    c = load_scenario(str(above)).controller
+    assert list(c.k1) == [4.0, 4.0] and list(c.lam) == [3.0, 3.0] and c.robust_width == pytest.approx(0.2)
+    # a preset given with --set keeps every value the tables already hold
+    c = load_scenario("robot-deadzone", ["controller.preset=\"robust-1khz\""]).controller
+    assert list(c.lam) == [2.0, 2.0] and c.modifications.zeta_limit == 1.5
+
+
+def test_the_paper_preset_is_the_papers_laws(tmp_path):
+    c = load_scenario(str(_preset_file(tmp_path, "robot-deadzone", "paper"))).controller
+    paper = load_scenario("robot-deadzone").controller
+    assert c.robust == "sign" and _close(c.model_dump(), paper.model_dump())
+
+
+@pytest.mark.parametrize("preset, words", [("robust1khz", "did you mean `robust-1khz`"), ("x", "one of paper")])
+def test_an_unknown_preset_names_the_key(tmp_path, preset, words):
+    with pytest.raises(ConfigError, match=r"controller\.preset: unknown preset") as info:
+        load_scenario(str(_preset_file(tmp_path, "robot-deadzone", preset)))
+    assert words in str(info.value)
+
+
+def test_a_preset_belongs_to_controller_1(tmp_path):
+    path = _write(tmp_path / "p.toml", 'base = "delay-deadzone"\nname = "p"\n[controller]\npreset = "robust"\n')
+    with pytest.raises(ConfigError, match=r'controller\.preset: presets are for controller 1 \(kind = "nussbaum"\)'):
+        load_scenario(str(path))
+
+
+@pytest.mark.parametrize("name", ["robot.toml", "pendulums.toml", "arm-belt.toml", "flexible-joint.toml"])
+def test_every_preset_builds_on_every_example_plant(name):
+    from fuzzadapt.config.presets import expand
+
+    data, _ = scenario_data(str(EXAMPLES / name))
+    data = {k: v for k, v in data.items() if k != "controller"}
+    scales = plant_scales(data, name)
+    for preset in PRESETS:
+        tables = expand(data | {"controller": {"preset": preset}}, name, scales=scales)
+        loop, _ = build(parse_scenario(tables, name))
+        assert len(loop.controller.fuzzy_systems()) == loop.plant.p
+
+
+# --- params with a range -------------------------------------------------------------------------
+
+def test_a_ranged_param_runs_with_its_value():
+    s = load_scenario(str(EXAMPLES / "pendulums.toml"))
+    assert s.plant.params["m1"] == 2.0
+
+
+@pytest.mark.parametrize("entry, words", [
+    ("{ value = 1.0, range = [1.5, 2.5] }", r"`m1\.range` = \[1\.5, 2\.5\] excludes its value 1"),
+    ("{ value = 2.0, range = [2.5, 1.5] }", r"`m1\.range`: must be \[low, high\]"),
+    ("{ value = 2.0, low = 1.0 }", r"`m1`: a param with a range is"),
+])
+def test_a_bad_range_names_the_param(tmp_path, entry, words):
+    path = _write(tmp_path / "p.toml", f'base = "pendulums-deadzone"\nname = "p"\n[plant]\nparams = {{ m1 = {entry} }}\n')
+    with pytest.raises(ConfigError, match=r"plant\.params.*" + words):
+        load_scenario(str(path))
+
+
+# --- fuzzadapt design ----------------------------------------------------------------------------
+
+SMALL = """# a damped pendulum: one output, r = 2
+name = "small"
+[simulation]
+t_final = 5.0
+dt = 1.0e-3
+[plant]
+kind = "equations"
+states = [["q", "dq"]]
+params = {{ a = {{ value = 2.0, range = [1.5, 2.5] }}, c = 0.5 }}
+F = ["a * sin(q) - c * dq"]
+G = [["{gain}"]]
+x0 = [0.3, 0.0]
+[actuator]
+kind = "dead-zone"
+b_r = [0.2]
+b_l = [-0.2]
+m_r = [1.0]
+m_l = [1.0]
+[reference]
+kind = "sinusoid"
+amplitude = [0.5]
+"""
+
+
+def test_design_end_to_end(tmp_path, run_cli):
+    """``--quick`` on a small plant whose file fixes the direction: exit 0, designed.toml runs as it
+    is, design.md says what was chosen and validates it against the preset and the paper's laws in
+    that one direction; the --docs region is filled."""
+    plant = _write(tmp_path / "small.toml", SMALL.format(gain="2.0").replace("x0 = [0.3, 0.0]",
+                                                                           "x0 = [0.3, 0.0]\ndirection = 1"))
+    docs = _write(tmp_path / "docs.md", "# x\n<!-- generated: design-small (by hand) -->\nold\n<!-- end: design-small -->\n")
+    r = run_cli(["design", str(plant), "--quick", "--budget", "2m", "--workers", "1", "--out", "out",
+                 "--docs", str(docs)], tmp_path)
+    assert r.returncode == 0, r.stderr + r.stdout
+    out = tmp_path / "out"
+    designed = tomllib.loads((out / "designed.toml").read_text())
+    assert "base" not in designed and "preset" not in designed["controller"]
+    scenario = load_scenario(str(out / "designed.toml"))
+    from fuzzadapt.simulation import simulate
+
+    loop, x0 = build(scenario)
+    result = simulate(loop, x0, t_final=scenario.simulation.t_final, dt=scenario.simulation.dt)
+    assert result.success
+    md = (out / "design.md").read_text()
+    assert "preset (robust-1khz)" in md and "paper's laws (preset paper)" in md and "**(chosen)**" in md
+    assert "`plant.params.a` in [1.5, 2.5]" in md and "D = -I" not in md and "D = I: 2/2" in md
+    text = docs.read_text()
+    assert "old" not in text and "paper's laws" in text
+    again = run_cli(["design", str(plant), "--quick", "--budget", "2m", "--workers", "1", "--out", "out"], tmp_path)
+    assert again.returncode == 2 and "--force" in again.stderr
+
+
+def test_design_refuses_a_plant_that_fails_lemma_1(tmp_path, run_cli):
+    plant = _write(tmp_path / "bad.toml", SMALL.format(gain="q + 0.1"))  # G changes sign inside the domain
+    r = run_cli(["design", str(plant), "--quick", "--workers", "1", "--out", "out"], tmp_path)
+    assert r.returncode == 1
+    assert "FAIL lemma1" in r.stdout and "changes sign" in r.stdout
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--budget", "1s"], "--budget: 1 s is too short for one generation"),
+    (["--budget", "soon"], "--budget: expected a duration"),
+    (["--dt", "0"], "--dt: must be a sample period"),
+    (["--docs", "missing.md"], "--docs: `missing.md` is not a file"),
+    (["--docs", "small.toml"], "has no generated region `design-small`"),
+])
+def test_design_bad_options_exit_2_naming_them(tmp_path, run_cli, args, words):
+    plant = _write(tmp_path / "small.toml", SMALL.format(gain="2.0"))
+    r = run_cli(["design", str(plant), "--workers", "1", "--out", "out"] + args, tmp_path)
+    assert r.returncode == 2 and words in r.stderr and "Traceback" not in r.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_design_a_range_excluding_its_value_exits_2(tmp_path, run_cli):
+    text = SMALL.format(gain="2.0").replace("value = 2.0, range = [1.5, 2.5]", "value = 3.0, range = [1.5, 2.5]")
+    plant = _write(tmp_path / "small.toml", text)
+    r = run_cli(["design", str(plant), "--quick", "--workers", "1", "--out", "out"], tmp_path)
+    assert r.returncode == 2 and "plant.params: `a.range` = [1.5, 2.5] excludes its value 3" in r.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_show_names_the_preset_as_the_origin(tmp_path):
+    from fuzzadapt.config.origins import show_text
+
+    path = _preset_file(tmp_path, "robot-deadzone", "robust-1khz", "lambda = [3.0, 3.0]\n")
+    lines = {line.split(" = ")[0]: line for line in show_text(str(path)).splitlines()}
+    assert "preset `robust-1khz` (" in lines["controller.k1"] and "p.toml:6" in lines["controller.k1"]
+    assert lines["controller.lambda"].endswith("p.toml:7")
+    assert lines["plant.m1"].endswith("robot-deadzone.toml:17")
+
+
+@pytest.mark.slow
+def test_design_exits_1_when_no_candidate_passes_validation(tmp_path, run_cli, monkeypatch):
+    """A pass mark no run can meet (more than all the held-out runs bounded): exit 1 with the
+    reason on one line; design.md says why, and there is no designed.toml."""
+    import fuzzadapt.design.command as command
+
+    monkeypatch.setattr(command, "QUICK", command.QUICK | {"min_bounded": 1.5})
+    plant = _write(tmp_path / "small.toml", SMALL.format(gain="2.0").replace("x0 = [0.3, 0.0]",
+                                                                           "x0 = [0.3, 0.0]\ndirection = 1"))
+    r = run_cli(["design", str(plant), "--quick", "--budget", "2m", "--workers", "1", "--out", "out"], tmp_path)
+    assert r.returncode == 1
+    assert "no candidate passes validation: designed (tuned) kept 2 of 2 held-out runs bounded" in r.stdout
+    assert not (tmp_path / "out" / "designed.toml").exists()
+    assert "**Nothing chosen**: no candidate passes validation" in (tmp_path / "out" / "design.md").read_text()

@@ -1,0 +1,237 @@
+"""The compiled engine (issue 19, part 4; docs/export.md, "The compiled engine"): the closed loop
+translated to C gives what the JAX engine gives, on the library's functions and through the
+commands; the translator's updates in place (``dynamic_update_slice`` on a dead operand, a loop's
+carry) keep the results and drop the copies; and bad input says what to do, exit 2, nothing
+written."""
+
+import ctypes
+import re
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pandas as pd
+import pytest
+
+from fuzzadapt.config import build, load_scenario
+from fuzzadapt.export import compile_shared
+from fuzzadapt.export.engine import simulate_c, summarize_c
+from fuzzadapt.export.primitives import HELPERS
+from fuzzadapt.export.source import c_function
+from fuzzadapt.simulation import divergence, simulate, summary
+
+RTOL = 1e-12
+
+
+@pytest.fixture(autouse=True, scope="module")
+def c_cache(tmp_path_factory):
+    """Every build of this module in a fresh cache (so that the tests compile what they test)."""
+    mp = pytest.MonkeyPatch()
+    mp.setenv("FUZZADAPT_C_CACHE", str(tmp_path_factory.mktemp("engine-cache")))
+    yield
+    mp.undo()
+
+
+def _close(a, b, what):
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    assert a.shape == b.shape, what
+    same = (a == b) | (np.isnan(a) & np.isnan(b))
+    scale = np.maximum(np.abs(b), 1e-300)
+    assert np.all(same | (np.abs(a - b) <= RTOL * scale)), f"{what}: {a} vs {b}"
+
+
+def _metrics_agree(mc, mj):
+    assert set(mc) == set(mj)
+    for k, v in mj.items():
+        if isinstance(v, str) or v is None or isinstance(v, divergence.Verdict):
+            assert mc[k] == v, k
+        else:
+            _close(mc[k], v, k)
+
+
+@pytest.mark.parametrize("name,horizon", [("robot-deadzone", 0.3), ("delay-deadzone", 0.05)])
+def test_summarize_c_gives_summarize_s_metrics(name, horizon):
+    loop, x0 = build(load_scenario(name))
+    dt = load_scenario(name).simulation.dt
+    mc = summarize_c(loop, x0, t_final=horizon, dt=dt, window=(0.0, horizon))
+    mj = summary.summarize(loop, x0, t_final=horizon, dt=dt, window=(0.0, horizon))
+    assert mj["message"] == "completed"
+    _metrics_agree(mc, mj)
+
+
+@pytest.mark.slow  # a build and a compilation of their own (the record path at another structure's chunk)
+def test_simulate_c_judges_a_diverging_run_as_simulate_does(robot_deadzone):
+    loop, x0 = robot_deadzone
+    tight = divergence.Bounds(state=0.6)  # q crosses 0.6 rad early on
+    rc = simulate_c(loop, x0, t_final=0.3, dt=1e-4, bounds=tight)
+    rj = simulate(loop, x0, t_final=0.3, dt=1e-4, bounds=tight)
+    assert not rj.success and not rc.success
+    assert rc.message == rj.message
+    assert rc.t.shape == rj.t.shape
+    _close(rc.x, rj.x, "x")
+    _metrics_agree(rc.metrics, rj.metrics)
+
+
+def _buffer_loop(buf, xs):
+    """A loop over a carried buffer updated in place (as a delay history is), and a value that
+    reads the operand of an update after it (which must not be updated in place)."""
+    buf = buf.reshape(7, 3)
+
+    def body(k, c):
+        b, acc = c
+        row = jax.lax.dynamic_slice(b, (k % 7, 0), (1, 3))
+        b = jax.lax.dynamic_update_slice(b, row * 0.5 + xs[k % 4], ((k + 3) % 7, 0))
+        return b, acc + jnp.sum(row)
+
+    b, acc = jax.lax.fori_loop(0, 20, body, (buf, 0.0))
+    kept = jax.lax.dynamic_update_slice(b, jnp.ones((1, 3)), (2, 0))
+    return jnp.concatenate([jnp.ravel(b), jnp.ravel(kept), jnp.ravel(b + kept), acc[None]])
+
+
+def test_updates_in_place_drop_the_copies_and_keep_the_values(tmp_path):
+    buf, xs = jnp.arange(21.0), jnp.array([0.1, -0.2, 0.3, 0.05])
+    closed = jax.make_jaxpr(_buffer_loop)(buf, xs)
+    width = int(closed.out_avals[0].shape[0])
+    statics, helpers = {}, set()
+    body, _ = c_function("fa_t_loop", closed, [("buf", np.dtype(np.float64), 21), ("xs", np.dtype(np.float64), 4)],
+                         [("out", np.dtype(np.float64), width)], part="test function", prefix="fa_t",
+                         statics=statics, helpers=helpers, doc="the test loop")
+    loop_body = body[body.index("for (int k"):body.index("/* the results */")]
+    # inside the loop: no copy of the 21-entry buffer (the update is in place, the new carry is the slot)
+    assert not re.search(r"for \(int i\d+ = 0; i\d+ < 21; \+\+i\d+\)", loop_body.split("\n    }\n")[0]), loop_body
+    text = "\n".join(["#include <math.h>", "#include <stdint.h>", "#include <string.h>", "typedef double fa_real;",
+                      "#define FA_M(fn) fn", "#define FA_C(x) ((fa_real)(x))"]
+                     + [HELPERS[h] for h in sorted(helpers)] + [d for _, d in statics.values()] + [body]
+                     + ["void fa_t_entry(const double *b, const double *x, double *out);",
+                        "void fa_t_entry(const double *b, const double *x, double *out) { fa_t_loop(b, x, out); }"])
+    lib = ctypes.CDLL(str(compile_shared({"loop.c": text}, directory=tmp_path)[0]))
+    out = np.zeros(width)
+    b, x = np.ascontiguousarray(buf), np.ascontiguousarray(xs)
+    lib.fa_t_entry(b.ctypes.data_as(ctypes.c_void_p), x.ctypes.data_as(ctypes.c_void_p),
+                   out.ctypes.data_as(ctypes.c_void_p))
+    np.testing.assert_array_equal(out, np.asarray(_buffer_loop(buf, xs)))
+
+
+def _one_pass(x):
+    """Loops of one pass (a record interval of one step: ``fori_loop(0, 1, ...)``), inlined."""
+    c, ys = jax.lax.scan(lambda c, xi: (c * 2.0 + xi, c + xi), x[:3], x[3:].reshape(1, 3))
+    d = jax.lax.fori_loop(0, 1, lambda k, v: v.at[k].set(v[2] * 3.0), x)
+    return jnp.concatenate([c, ys.ravel(), d])
+
+
+def test_a_loop_of_one_pass_is_inlined_and_computes_the_same(tmp_path):
+    closed = jax.make_jaxpr(_one_pass)(jnp.zeros(6))
+    statics, helpers = {}, set()
+    body, _ = c_function("fa_t_one", closed, [("x", np.dtype(np.float64), 6)], [("out", np.dtype(np.float64), 12)],
+                         part="test function", prefix="fa_t", statics=statics, helpers=helpers, doc="one pass")
+    assert "scan over 1" in body and "for (int k" not in body
+    text = "\n".join(["#include <math.h>", "#include <stdint.h>", "typedef double fa_real;", "#define FA_M(fn) fn",
+                      "#define FA_C(x) ((fa_real)(x))"] + [HELPERS[h] for h in sorted(helpers)]
+                     + [d for _, d in statics.values()] + [body]
+                     + ["void fa_t_entry(const double *x, double *out);",
+                        "void fa_t_entry(const double *x, double *out) { fa_t_one(x, out); }"])
+    lib = ctypes.CDLL(str(compile_shared({"one.c": text}, directory=tmp_path)[0]))
+    x, out = np.array([1.0, 2.0, 3.0, 4.0, 5.0, 6.0]), np.zeros(12)
+    lib.fa_t_entry(x.ctypes.data_as(ctypes.c_void_p), out.ctypes.data_as(ctypes.c_void_p))
+    np.testing.assert_array_equal(out, np.asarray(_one_pass(jnp.asarray(x))))
+
+
+def _constant_in_a_loop(x):
+    """A loop constant that the body updates (a new array each pass, never the constant itself)."""
+    big = x * 2.0
+
+    def body(k, acc):
+        b = jax.lax.dynamic_update_slice(big, acc[:1], (k,))
+        return acc + b[:3] * 0.5
+
+    return jax.lax.fori_loop(0, 4, body, x[:3])
+
+
+def test_a_loop_constant_is_never_updated_in_place(tmp_path):
+    closed = jax.make_jaxpr(_constant_in_a_loop)(jnp.zeros(6))
+    statics, helpers = {}, set()
+    body, _ = c_function("fa_t_const", closed, [("x", np.dtype(np.float64), 6)], [("out", np.dtype(np.float64), 3)],
+                         part="test function", prefix="fa_t", statics=statics, helpers=helpers, doc="a constant")
+    text = "\n".join(["#include <math.h>", "#include <stdint.h>", "typedef double fa_real;", "#define FA_M(fn) fn",
+                      "#define FA_C(x) ((fa_real)(x))"] + [HELPERS[h] for h in sorted(helpers)]
+                     + [d for _, d in statics.values()] + [body]
+                     + ["void fa_t_entry(const double *x, double *out);",
+                        "void fa_t_entry(const double *x, double *out) { fa_t_const(x, out); }"])
+    lib = ctypes.CDLL(str(compile_shared({"const.c": text}, directory=tmp_path)[0]))
+    x, out = np.array([1.0, 2.0, 3.0, 4.0, 5.0, 6.0]), np.zeros(3)
+    lib.fa_t_entry(x.ctypes.data_as(ctypes.c_void_p), out.ctypes.data_as(ctypes.c_void_p))
+    np.testing.assert_array_equal(out, np.asarray(_constant_in_a_loop(jnp.asarray(x))))
+
+
+def test_run_engine_c_writes_what_the_jax_engine_writes(run_cli, tmp_path):
+    args = ["run", "robot-deadzone", "--t-final", "0.3", "--format", "svg"]
+    c = run_cli(args + ["--engine", "c", "--out", str(tmp_path / "c")], tmp_path)
+    j = run_cli(args + ["--out", str(tmp_path / "j")], tmp_path)
+    assert c.returncode == j.returncode == 0, c.stderr + j.stderr
+    assert c.stdout.splitlines()[0] == j.stdout.splitlines()[0]  # the summary line, from every sample
+    tc, tj = pd.read_csv(tmp_path / "c" / "robot-deadzone.csv"), pd.read_csv(tmp_path / "j" / "robot-deadzone.csv")
+    assert list(tc.columns) == list(tj.columns) and len(tc) == len(tj) == 301
+    for col in tj.columns:
+        _close(tc[col].to_numpy(), tj[col].to_numpy(), col)
+    assert (tmp_path / "c" / "robot-deadzone.svg").is_file()
+
+
+def _small_spec():
+    # the horizon of test_summarize_c_gives_summarize_s_metrics's robot run: one build, one compilation
+    return {"base": "robot-deadzone", "horizon": 0.3, "window": [0.0, 0.3],
+            "grid": {"controller.gamma1": [[50.0, 50.0], [100.0, 100.0]], "plant.x0[0]": [0.3, 0.5]}}
+
+
+def test_sweep_engine_c_gives_the_jax_table():
+    from fuzzadapt.sweep import run
+
+    c = run(_small_spec(), workers=1, compute="c", progress=False)
+    j = run(_small_spec(), workers=1, progress=False)
+    assert "compiled C" in c.attrs["engine"] and "compiled C" not in j.attrs["engine"]
+    assert list(c.columns) == list(j.columns) and len(c) == 4
+    for col in j.columns:
+        if col == "wall_s":
+            continue
+        if j[col].dtype.kind == "f":
+            _close(c[col].to_numpy(), j[col].to_numpy(), col)
+        else:
+            assert c[col].astype(str).tolist() == j[col].astype(str).tolist(), col
+
+
+@pytest.mark.parametrize("args,says", [
+    (["run", "robot-deadzone", "--engine", "c", "--t-final", "0.1"], "--engine c compiles the closed loop to C"),
+    (["sweep", "robot-payload-montecarlo", "--quick", "--engine", "c"], "--engine c compiles the closed loop to C"),
+    (["tune", "tune-robot-deadzone-1khz", "--quick", "--engine", "c"], "--engine c compiles the closed loop to C"),
+])
+def test_no_compiler_names_engine_c_and_what_to_install(run_cli, tmp_path, monkeypatch, args, says):
+    monkeypatch.setenv("CC", "no-such-compiler-here")
+    out = tmp_path / "out"
+    r = run_cli(args + ["--out", str(out)], tmp_path)
+    assert r.returncode == 2, r.stderr
+    assert says in r.stderr and "apt install gcc" in r.stderr and "--engine jax" in r.stderr
+    assert "Traceback" not in r.stderr
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("args,says", [
+    (["sweep", "robot-payload-montecarlo", "--quick", "--engine", "c", "--batch", "4"], "drop --batch"),
+    (["tune", "tune-robot-deadzone-1khz", "--quick", "--engine", "c", "--method", "gradient"], "drop --engine c"),
+    (["run", "robot-deadzone", "--engine", "fortran"], "--engine"),
+    # measurement noise draws from JAX's random generator, which has no C translation: named, with the way out
+    (["run", "robot-deadzone-encoders-1khz", "--engine", "c", "--t-final", "0.2"], "`random_seed` has no C"),
+])
+def test_bad_engine_options_exit_2(run_cli, tmp_path, args, says):
+    out = tmp_path / "out"
+    r = run_cli(args + ["--out", str(out)], tmp_path)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert says in r.stderr and "Traceback" not in r.stderr
+    assert not out.exists()
+
+
+def test_a_sweep_of_an_untranslatable_loop_writes_nothing(run_cli, tmp_path):
+    spec = tmp_path / "noisy.toml"
+    spec.write_text('base = "robot-deadzone-encoders-1khz"\nhorizon = 0.2\nwindow = [0.0, 0.2]\n\n'
+                    '[grid]\n"plant.x0[0]" = [0.3, 0.5]\n')
+    r = run_cli(["sweep", str(spec), "--engine", "c", "--workers", "1", "--out", str(tmp_path / "out")], tmp_path)
+    assert r.returncode == 2 and "`random_seed` has no C" in r.stderr and "--engine jax" in r.stderr
+    assert "Traceback" not in r.stderr and not (tmp_path / "out").exists()
