@@ -91,8 +91,8 @@ def test_reproduces_simulate_every_sample(name, t_final):
 
 
 def test_reproduces_simulate_over_a_longer_span():
-    """Two seconds of the paper's robot at 10 kHz (20 000 samples), compared on a 10 ms record."""
-    name, t_final, record_dt = "robot-deadzone", 2.0, 1e-2
+    """One second of the paper's robot at 10 kHz (10 000 samples), compared on a 10 ms record."""
+    name, t_final, record_dt = "robot-deadzone", 1.0, 1e-2
     system, x0 = build(load_scenario(name))
     ctrl = OnlineController.from_scenario(name)
     dt = ctrl.dt

@@ -277,13 +277,10 @@ def simulate_c(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, bounds
     """:func:`fuzzadapt.simulation.simulate` run by the compiled C engine: the same arguments and
     the same :class:`~fuzzadapt.simulation.SimulationResult` (its record, message and metrics;
     ``timing["compile_s"]`` is the translation and build, 0 for a cached build)."""
-    from tqdm.auto import tqdm
-
     from ..simulation import divergence
     from ..simulation.chunk import run_chunk
-    from ..simulation.driver import CHUNK, initial_carry, run_settings, strong
-    from ..simulation.record import layout, unflatten_rows
-    from ..simulation.result import SimulationResult
+    from ..simulation.driver import CHUNK, drive_chunks, initial_carry, run_settings, strong
+    from ..simulation.record import layout
 
     stride, n_steps, n_rec = run_settings(t_final, dt, t0, record_dt)
     bounds = divergence.resolve_bounds(system.controller, bounds)
@@ -303,37 +300,11 @@ def simulate_c(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, bounds
     compile_s = time.perf_counter() - start
 
     show = progress if progress is not None else (n_steps >= 1_000_000)
-    bar = tqdm(total=n_rec, unit="rec", disable=None if show else True, leave=False, desc="simulate (C)")
     names = layout(system, jnp.asarray(float(t0)), jnp.asarray(float(dt)), carry)
-    pieces, done, ok_rec, ok_carry = [], 0, True, True
-    start = time.perf_counter()
-    try:
-        while done < n_rec and ok_rec and ok_carry:
-            todo = min(CHUNK, n_rec - done)
-            i, carry, acc, buf, ok_rec, ok_carry = engine.call(
-                params, jax.tree_util.tree_leaves((carry, acc, np.asarray(todo), np.asarray(done), last)))
-            i, ok_rec, ok_carry = int(i), bool(ok_rec), bool(ok_carry)
-            keep = i if ok_rec else i - 1
-            pieces.append(buf[:keep])
-            if not ok_rec:
-                failed = {k: a[0] for k, a in unflatten_rows(buf[i - 1:i], names).items()}
-            done += keep
-            bar.update(keep)
-    finally:
-        bar.close()
-    run_s = time.perf_counter() - start
 
-    record = unflatten_rows(np.concatenate(pieces), names)
-    message = "completed"
-    if not ok_rec:
-        message = divergence.message(divergence.judge_record(failed, bounds), bounds, float(failed["t"]))
-    elif not ok_carry:
-        verdict = divergence.judge_state(np.asarray(carry["x"]), carry["controller"], bounds)
-        message = divergence.message(verdict, bounds, float(t0 + int(carry["k"]) * dt))
-    acc = jax.tree_util.tree_map(jnp.asarray, acc)
-    carry = jax.tree_util.tree_map(jnp.asarray, carry)
-    return SimulationResult.from_record(
-        record, relative_degrees=system.plant.relative_degrees, success=ok_rec and ok_carry, message=message, dt=dt,
-        timing={"compile_s": compile_s, "run_s": run_s, "steps": max(done - 1, 0) * stride},
-        metrics=summary.run_metrics(acc, carry, win, outside=False))
+    def chunk(carry, acc, todo, done):
+        return engine.call(params, jax.tree_util.tree_leaves((carry, acc, np.asarray(todo), np.asarray(done), last)))
+
+    return drive_chunks(system, chunk, carry, acc, n_rec, names, bounds, win, t0, dt, stride, compile_s,
+                        show=show, desc="simulate (C)")
 

@@ -21,7 +21,7 @@ from .chunk import run_chunk_jit
 from .record import layout, unflatten_rows
 from .result import SimulationResult
 
-__all__ = ["CHUNK", "check_run", "default_record_dt", "history_rows", "initial_carry", "run_settings", "simulate",
+__all__ = ["CHUNK", "check_run", "default_record_dt", "drive_chunks", "history_rows", "initial_carry", "run_settings", "simulate",
            "steps_of"]
 
 CHUNK = 1000  # recorded samples per compiled call
@@ -187,8 +187,22 @@ def simulate(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, bounds=N
     compile_s = time.perf_counter() - start
 
     show = progress if progress is not None else (n_steps >= 1_000_000)
-    bar = tqdm(total=n_rec, unit="rec", disable=None if show else True, leave=False, desc="simulate")
     names = layout(system, args[3], args[4], carry)
+    return drive_chunks(system, chunk, carry, acc, n_rec, names, bounds, win, t0, dt, stride, compile_s,
+                        show=show, desc="simulate")
+
+
+def drive_chunks(system, chunk, carry, acc, n_rec, names, bounds, win, t0, dt, stride, compile_s, *, show,
+                 desc):
+    """The record of a run, chunk after chunk of record intervals, as a
+    :class:`~.result.SimulationResult`: ``chunk(carry, acc, todo, done)`` runs ``todo`` intervals
+    from interval ``done`` and returns ``(i, carry, acc, rows, ok_rec, ok_carry)``
+    (:func:`~.chunk.run_chunk`: the intervals it ran, the loop state after them, the record's flat
+    rows, and the divergence judge's verdicts on the last record and on the state). The JAX loop
+    (:func:`simulate`) and the compiled C engine (:func:`fuzzadapt.export.engine.simulate_c`)
+    drive their chunks through this one function, so their records, messages and metrics are
+    made the same way."""
+    bar = tqdm(total=n_rec, unit="rec", disable=None if show else True, leave=False, desc=desc)
     pieces, done, ok_rec, ok_carry = [], 0, True, True
     start = time.perf_counter()
     try:
@@ -214,6 +228,8 @@ def simulate(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, bounds=N
     elif not ok_carry:
         verdict = divergence.judge_state(np.asarray(carry["x"]), carry["controller"], bounds)
         message = divergence.message(verdict, bounds, float(t0 + int(carry["k"]) * dt))
+    acc = jax.tree_util.tree_map(jnp.asarray, acc)
+    carry = jax.tree_util.tree_map(jnp.asarray, carry)
     return SimulationResult.from_record(
         record,
         relative_degrees=system.plant.relative_degrees,
