@@ -175,8 +175,28 @@ def _limit(parts):
     return None if limit is None else np.asarray(limit)
 
 
+_VERIFIED = {}  # the law's identity (structure, parameter and initial-state bytes) -> the scenario that checked it
+
+
+def _law_identity(parts):
+    """What the per-sample comparison depends on: the law's structure and every parameter and
+    initial-state byte (the test input is built from the law's own reference). Scenarios that
+    differ in the plant only (its direction, dead-zone or backlash) share it."""
+    import hashlib
+
+    h = hashlib.sha256(repr(_key(parts)).encode())
+    for a in (*parts.param_values(), *parts.initial_state()):
+        h.update(np.ascontiguousarray(a).tobytes())
+    return h.hexdigest()
+
+
 @pytest.mark.parametrize("name", _scenario_params(FAST))
-def test_the_c_matches_the_law_per_sample(name, compiled, references):
+def test_the_c_matches_the_law_per_sample(name, parts_of, compiled, references):
+    identity = _law_identity(parts_of(name))
+    if identity in _VERIFIED:  # the same law, the same input: the comparison of that scenario holds for this one
+        assert _VERIFIED[identity] != name
+        return
+    _VERIFIED[identity] = name
     law = compiled(name)
     t, x, out, final = references(name)
     p = law.parts.p

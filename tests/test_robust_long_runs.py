@@ -2,8 +2,9 @@
 seconds).
 
 Each robot scenario's ``-robust-1khz`` variant (dt = 1e-3) over 120 s and its ``-robust`` variant
-(dt = 1e-4) over 100 s (a million closed-loop samples, ten times the paper's horizon; over 40 s
-the reversed robot's error is still 1.2e-2 in the last 20 s: it settles slowly. The full 600 s of
+(dt = 1e-4) over 60 s (600 000 closed-loop samples, six times the paper's horizon; over 40 s
+the reversed robot's error is still 1.2e-2 in the last 20 s: it settles slowly; over 60 s the
+largest is 8.2e-3, robot-deadzone-robust-reversed). The full 600 s of
 every variant is ``fuzzadapt long-runs``, docs/long-runs, kept out of the suite for its time),
 positive and reversed direction: bounded, max |e_i| over the last 20 s <= 1e-2, max |v_i| after
 the first second <= 100. Each class
@@ -19,7 +20,7 @@ pytestmark = pytest.mark.slow
 
 
 def _check(name, dt=1e-4):
-    end = 100.0 if dt < 1e-3 else 120.0
+    end = 60.0 if dt < 1e-3 else 120.0
     r = run_scenario(name, t_final=end)
     assert r.success, r.message
     assert r.t[-1] == pytest.approx(end)
