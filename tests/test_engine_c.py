@@ -119,20 +119,30 @@ def _one_pass(x):
     return jnp.concatenate([c, ys.ravel(), d])
 
 
-def test_a_loop_of_one_pass_is_inlined_and_computes_the_same(tmp_path):
-    closed = jax.make_jaxpr(_one_pass)(jnp.zeros(6))
+def _run_in_c(fn, x, name, tmp_path):
+    """``(C body, out)``: ``fn`` of one float64 vector translated to a C function, compiled alone
+    and called on ``x``."""
+    closed = jax.make_jaxpr(fn)(jnp.zeros_like(jnp.asarray(x)))
+    width = int(closed.out_avals[0].shape[0])
     statics, helpers = {}, set()
-    body, _ = c_function("fa_t_one", closed, [("x", np.dtype(np.float64), 6)], [("out", np.dtype(np.float64), 12)],
-                         part="test function", prefix="fa_t", statics=statics, helpers=helpers, doc="one pass")
-    assert "scan over 1" in body and "for (int k" not in body
+    body, _ = c_function(f"fa_t_{name}", closed, [("x", np.dtype(np.float64), x.size)],
+                         [("out", np.dtype(np.float64), width)], part="test function", prefix="fa_t",
+                         statics=statics, helpers=helpers, doc=name)
     text = "\n".join(["#include <math.h>", "#include <stdint.h>", "typedef double fa_real;", "#define FA_M(fn) fn",
                       "#define FA_C(x) ((fa_real)(x))"] + [HELPERS[h] for h in sorted(helpers)]
                      + [d for _, d in statics.values()] + [body]
                      + ["void fa_t_entry(const double *x, double *out);",
-                        "void fa_t_entry(const double *x, double *out) { fa_t_one(x, out); }"])
-    lib = ctypes.CDLL(str(compile_shared({"one.c": text}, directory=tmp_path)[0]))
-    x, out = np.array([1.0, 2.0, 3.0, 4.0, 5.0, 6.0]), np.zeros(12)
+                        f"void fa_t_entry(const double *x, double *out) {{ fa_t_{name}(x, out); }}"])
+    lib = ctypes.CDLL(str(compile_shared({f"{name}.c": text}, directory=tmp_path)[0]))
+    out = np.zeros(width)
     lib.fa_t_entry(x.ctypes.data_as(ctypes.c_void_p), out.ctypes.data_as(ctypes.c_void_p))
+    return body, out
+
+
+def test_a_loop_of_one_pass_is_inlined_and_computes_the_same(tmp_path):
+    x = np.array([1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
+    body, out = _run_in_c(_one_pass, x, "one", tmp_path)
+    assert "scan over 1" in body and "for (int k" not in body
     np.testing.assert_array_equal(out, np.asarray(_one_pass(jnp.asarray(x))))
 
 
@@ -148,18 +158,8 @@ def _constant_in_a_loop(x):
 
 
 def test_a_loop_constant_is_never_updated_in_place(tmp_path):
-    closed = jax.make_jaxpr(_constant_in_a_loop)(jnp.zeros(6))
-    statics, helpers = {}, set()
-    body, _ = c_function("fa_t_const", closed, [("x", np.dtype(np.float64), 6)], [("out", np.dtype(np.float64), 3)],
-                         part="test function", prefix="fa_t", statics=statics, helpers=helpers, doc="a constant")
-    text = "\n".join(["#include <math.h>", "#include <stdint.h>", "typedef double fa_real;", "#define FA_M(fn) fn",
-                      "#define FA_C(x) ((fa_real)(x))"] + [HELPERS[h] for h in sorted(helpers)]
-                     + [d for _, d in statics.values()] + [body]
-                     + ["void fa_t_entry(const double *x, double *out);",
-                        "void fa_t_entry(const double *x, double *out) { fa_t_const(x, out); }"])
-    lib = ctypes.CDLL(str(compile_shared({"const.c": text}, directory=tmp_path)[0]))
-    x, out = np.array([1.0, 2.0, 3.0, 4.0, 5.0, 6.0]), np.zeros(3)
-    lib.fa_t_entry(x.ctypes.data_as(ctypes.c_void_p), out.ctypes.data_as(ctypes.c_void_p))
+    x = np.array([1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
+    _, out = _run_in_c(_constant_in_a_loop, x, "const", tmp_path)
     np.testing.assert_array_equal(out, np.asarray(_constant_in_a_loop(jnp.asarray(x))))
 
 
