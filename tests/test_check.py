@@ -276,10 +276,10 @@ def test_text_output_one_line_per_check():
     lines = []
     assert check_command("robot-deadzone", samples=20, run_seconds=0, echo=lines.append) == 0
     text = lines[0].splitlines()
-    assert len(text) == 1 + 10 + 1
+    assert len(text) == 1 + 11 + 1
     # the paper's N(zeta) is one gain for all channels: D = +-I only, 2 of the 4 sign patterns (WARN)
     assert [line.split()[0] for line in text[1:-1]] == ["PASS", "PASS", "PASS", "WARN", "PASS", "PASS", "N/A", "N/A",
-                                                        "PASS", "PASS"]
+                                                        "N/A", "PASS", "PASS"]
     assert text[-1].startswith("all checks hold")
 
 
@@ -308,7 +308,7 @@ def test_a_sample_period_too_long_for_the_horizon_warns(tmp_path, run_cli):
     assert proc.returncode == 0, proc.stderr  # advisory: never a failure
     line = next(line for line in proc.stdout.splitlines() if " sampling " in line)
     assert line.startswith("WARN") and "50 samples over the 10 s horizon (fewer than 100)" in line
-    assert proc.stdout.splitlines()[-1] == "all checks hold (2 N/A, 2 WARN)"  # and direction-patterns (N3: D = +-I)
+    assert proc.stdout.splitlines()[-1] == "all checks hold (3 N/A, 2 WARN)"  # and direction-patterns (N3: D = +-I)
 
 
 def test_a_sample_period_too_long_for_the_reference_warns():
@@ -476,3 +476,20 @@ def test_nussbaum_range_is_na_when_the_hysteresis_search_replaces_n():
     result = check_nussbaum_range(controller)
     assert result.verdict == NA and "+-3" in result.message
     assert nussbaum_warning(controller) is None
+
+
+def test_commands_are_judged_against_the_actuator_s_limit():
+    """issue 34: the check's own run's commands against [conditions] u_max, from every sample."""
+    from fuzzadapt.check import check_scenario
+    from fuzzadapt.config import load_scenario
+
+    def commands(sets, run=2.0):
+        results = check_scenario(load_scenario("robot-deadzone", sets), samples=200, run_seconds=run)
+        return next(r for r in results if r.check == "commands")
+
+    assert commands(()).verdict == "N/A" and "no [conditions] u_max" in commands(()).message
+    sat = commands(("conditions.u_max=[20,20]",), run=4.0)
+    assert sat.verdict == "WARN" and "input 1 sits at its limit longer than 20 %" in sat.message
+    assert sat.evidence["sat_time"][0] > 0.2 and sat.evidence["peak_v"][0] > 20.0
+    free = commands(("conditions.u_max=[1000,1000]",))
+    assert free.verdict == "PASS" and "at the limit [0, 0] % of the window" in free.message

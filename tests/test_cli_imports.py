@@ -149,3 +149,14 @@ def test_every_jax_import_follows_an_import_of_the_float64_module(path):
                 covered = True
             elif not covered:
                 pytest.fail(f"{path.relative_to(SRC)}:{line} imports JAX before `from .. import _jax` (float64)")
+
+
+def test_the_command_line_turns_jax_s_persistent_cache_on_unless_told_not_to(tmp_path, monkeypatch):
+    from fuzzadapt.cli import use_jax_cache
+
+    monkeypatch.setenv("HOME", str(tmp_path))
+    env = {}
+    assert use_jax_cache(env) == str(tmp_path / ".cache" / "fuzzadapt" / "jax") == env["JAX_COMPILATION_CACHE_DIR"]
+    assert use_jax_cache({"JAX_COMPILATION_CACHE_DIR": "/elsewhere"}) == "/elsewhere"  # the user's is kept
+    off = {"FUZZADAPT_JAX_CACHE": "0"}
+    assert use_jax_cache(off) is None and "JAX_COMPILATION_CACHE_DIR" not in off

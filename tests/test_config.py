@@ -190,3 +190,13 @@ def test_paper_scenario_values_are_cited(name):
 def test_citation_check_can_fail():
     text = '[plant]\nm1 = 1.0   # Section 4.1\nme = 2.0\n[reference]\nomega = 1.0\n'
     assert _uncited_lines(text) == [(3, "me = 2.0")]
+
+
+def test_a_scenario_without_a_controller_is_told_to_name_a_preset():
+    # issue 34: a plant file's first run names the way forward, not only the missing key
+    from fuzzadapt.config import parse_scenario, scenario_data
+
+    data = {k: v for k, v in scenario_data("robot-deadzone")[0].items() if k != "controller"}
+    with pytest.raises(ConfigError, match=r'plant: controller: missing table: give a \[controller\], or name a preset '
+                                          r'scaled to the plant \(\[controller\] preset = "robust-1khz"'):
+        parse_scenario(data, "plant")

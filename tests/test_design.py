@@ -9,6 +9,7 @@ import math
 import tomllib
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from fuzzadapt.config import build, load_scenario, parse_scenario, scenario_data
@@ -185,14 +186,15 @@ amplitude = [0.5]
 
 
 def test_design_end_to_end(tmp_path, run_cli):
-    """``--quick`` on a small plant whose file fixes the direction: exit 0, designed.toml runs as it
-    is, design.md says what was chosen and validates it against the preset and the paper's laws in
-    that one direction; the --docs region is filled."""
+    """``--quick`` on a small plant restricted to one direction by ``--directions``: exit 0,
+    designed.toml runs as it is, design.md says what was chosen and validates it against the preset
+    and the paper's laws in that one direction, and both say the restriction; the --docs region is
+    filled."""
     plant = _write(tmp_path / "small.toml", SMALL.format(gain="2.0").replace("x0 = [0.3, 0.0]",
                                                                            "x0 = [0.3, 0.0]\ndirection = 1"))
     docs = _write(tmp_path / "docs.md", "# x\n<!-- generated: design-small (by hand) -->\nold\n<!-- end: design-small -->\n")
     r = run_cli(["design", str(plant), "--quick", "--budget", "2m", "--workers", "1", "--out", "out",
-                 "--docs", str(docs)], tmp_path)
+                 "--docs", str(docs), "--directions", "+1"], tmp_path)
     assert r.returncode == 0, r.stderr + r.stdout
     out = tmp_path / "out"
     designed = tomllib.loads((out / "designed.toml").read_text())
@@ -205,7 +207,11 @@ def test_design_end_to_end(tmp_path, run_cli):
     assert result.success
     md = (out / "design.md").read_text()
     assert "preset (robust-1khz)" in md and "paper's laws (preset paper)" in md and "**(chosen)**" in md
-    assert "`plant.params.a` in [1.5, 2.5]" in md and "D = -I" not in md and "D = I: 2/2" in md
+    assert "`plant.params.a` in [1.5, 2.5]" in md and "D = -I" not in md and "| D = I | 2 of 2 (100%) |" in md
+    assert md.splitlines()[2].startswith("Sign patterns of D designed and validated for: D = I (given by --directions)")
+    head = (out / "designed.toml").read_text().splitlines()
+    assert head[0].startswith(f"# Designed by `fuzzadapt design {plant} --dt 0.001 --budget 120s --directions +1`")
+    assert head[1].startswith("# Sign patterns of D designed and validated for: D = I")
     text = docs.read_text()
     assert "old" not in text and "paper's laws" in text
     again = run_cli(["design", str(plant), "--quick", "--budget", "2m", "--workers", "1", "--out", "out"], tmp_path)
@@ -226,6 +232,8 @@ def test_design_refuses_a_plant_that_fails_lemma_1(tmp_path, run_cli):
     (["--dt", "0"], "--dt: must be a sample period"),
     (["--docs", "missing.md"], "--docs: `missing.md` is not a file"),
     (["--docs", "small.toml"], "has no generated region `design-small`"),
+    (["--directions", "+1,-1"], "--directions: '+1,-1' has 2 signs; the plant has 1 input "),
+    (["--directions", "up"], "--directions: expected +1, -1"),
 ])
 def test_design_bad_options_exit_2_naming_them(tmp_path, run_cli, args, words):
     plant = _write(tmp_path / "small.toml", SMALL.format(gain="2.0"))
@@ -280,14 +288,27 @@ def test_design_directions_cover_every_pattern_the_search_represents(tmp_path):
         return read_plant_file(path), data
 
     pf, data = start()
-    assert pf.directions is None
+    assert pf.file_direction is None
     directions, words = design_directions(data, "p", 2)
     assert directions == (1, -1) and "2 mixed patterns" in words
     pf, data = start('modifications = { direction_search = "hysteresis-channels" }\n')
     directions, words = design_directions(data, "p", 2)
     assert directions == ([1, 1], [-1, -1], [1, -1], [-1, 1]) and "all 4" in words
+    # the file's own direction is the simulated plant's: noted, not a restriction (issue 34)
     fixed = _write(tmp_path / "f.toml", 'base = "robot-deadzone"\nname = "f"\n[plant]\ndirection = [1, -1]\n')
-    assert read_plant_file(fixed).directions == ([1, -1],)
+    assert read_plant_file(fixed).file_direction == [1, -1]
+
+
+def test_directions_option_is_parsed_and_checked():
+    from fuzzadapt.design.inputs import parse_directions
+
+    assert parse_directions((), 2) is None
+    assert parse_directions(("+1", "-1", "1"), 2) == (1, -1)
+    assert parse_directions(("+1,-1", " -1, +1 "), 2) == ([1, -1], [-1, 1])
+    with pytest.raises(ConfigError, match="--directions: expected"):
+        parse_directions(("2",), 2)
+    with pytest.raises(ConfigError, match="--directions: '1,-1,1' has 3 signs; the plant has 2 inputs"):
+        parse_directions(("1,-1,1",), 2)
 
 
 def test_draws_over_sign_patterns_carry_the_pattern():
@@ -297,10 +318,11 @@ def test_draws_over_sign_patterns_carry_the_pattern():
     assert [dict(d)["plant.direction"] for d in draws] == [[1, -1], [1, -1], [-1, 1], [-1, 1]]
 
 
-def test_training_runs_that_all_compiled_are_timed_again_before_the_budget_is_refused(tmp_path, run_cli, monkeypatch):
+def test_training_runs_that_all_compiled_do_not_overstate_a_generation(tmp_path, run_cli, monkeypatch):
     """Where every training run compiled (a structure per sign pattern of D, each new to its
-    worker), their times overstate a generation: the preset's runs are timed once more, compiled,
-    and the budget is refused only if that generation does not fit either."""
+    worker), their times overstate a generation: the plan's compiled sample (the ranges run timed
+    again) bounds the cost of a run, so the budget is not refused on them; design.md says how the
+    budget was planned and kept."""
     import fuzzadapt.design.core as core
 
     real, calls = core._rows, []
@@ -313,9 +335,82 @@ def test_training_runs_that_all_compiled_are_timed_again_before_the_budget_is_re
         return verdict, out
 
     monkeypatch.setattr(core, "_rows", rows)
-    plant = _write(tmp_path / "small.toml", SMALL.format(gain="2.0").replace("x0 = [0.3, 0.0]",
-                                                                           "x0 = [0.3, 0.0]\ndirection = 1"))
-    r = run_cli(["design", str(plant), "--quick", "--budget", "2m", "--workers", "1", "--out", "out"], tmp_path)
+    plant = _write(tmp_path / "small.toml", SMALL.format(gain="2.0"))
+    r = run_cli(["design", str(plant), "--quick", "--budget", "2m", "--workers", "1", "--out", "out",
+                 "--directions", "+1"], tmp_path)
     assert r.returncode == 0, r.stderr + r.stdout
-    assert calls[:2] == [2, 2]  # the preset's two training runs, twice
-    assert "run twice: the first pass compiled every run" in (tmp_path / "out" / "design.md").read_text()
+    md = (tmp_path / "out" / "design.md").read_text()
+    assert "Budget 120 s, the whole command's: planned from the preset's ranges runs" in md
+
+
+def test_a_budget_that_cannot_hold_the_design_is_refused_before_the_training_runs(tmp_path, run_cli, monkeypatch):
+    """The plan (measured: a compiled sample, a compilation) says the training runs, one generation
+    and the validation need more than the budget: exit 2 naming --budget, what each phase needs and
+    a budget that fits, before any training run (nothing written)."""
+    import fuzzadapt.design.core as core
+
+    def no_rows(*args, **kwargs):
+        raise AssertionError("a training run started")
+
+    monkeypatch.setattr(core, "_rows", no_rows)
+    plant = _write(tmp_path / "small.toml", SMALL.format(gain="2.0"))
+    # the full sizes (64 held-out runs of 120 s, 16 training runs of 20 s) in 30 s on this machine: no
+    r = run_cli(["design", str(plant), "--budget", "30s", "--workers", "1", "--out", "out"], tmp_path)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "--budget: 30 s cannot hold this design: measured here, the preset's training runs need about" in r.stderr
+    assert "one generation of the search" in r.stderr and "Give --budget" in r.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_validation_summary_reports_the_share_at_the_actuator_s_limit():
+    from fuzzadapt.design.search import summarise_rows
+
+    rows = [dict(success=True, max_e=1e-3, max_v=2.0, sat_time=s, fuzzy_outside=0.0, message="completed")
+            for s in (0.1, 0.3, 0.9)] + [dict(success=False, max_e=float("nan"), max_v=float("nan"),
+                                              sat_time=float("nan"), fuzzy_outside=0.0, message="diverged")]
+    v = summarise_rows(rows)
+    assert v["bounded"] == 3 and v["median_sat"] == 0.3 and v["worst_sat"] == 0.9
+    assert summarise_rows([r | {"sat_time": float("nan")} for r in rows])["median_sat"] is None
+
+
+def test_design_refuses_controller_2_naming_what_is_missing(tmp_path, run_cli):
+    """A plant with state delays (or a file choosing controller 2): exit 2 naming the delay table and
+    what a design of controller 2 lacks, before anything runs (issue 34)."""
+    plant = _write(tmp_path / "delayed.toml", 'base = "delay-deadzone"\nname = "delayed"\n')
+    r = run_cli(["design", str(plant), "--quick", "--workers", "1", "--out", "out"], tmp_path)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "delay: the plant has state delays" in r.stderr and "has no preset scaled to a plant" in r.stderr
+    r = run_cli(["design", "delay-deadzone", "--quick", "--workers", "1", "--out", "out"], tmp_path)
+    assert r.returncode == 2 and 'controller 2 (kind = "delay", eqs. (63)-(68)) has no preset' in r.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_each_generation_s_best_is_screened_on_long_runs_and_failed_if_they_diverge(monkeypatch):
+    """issue 34: the best of a generation on the training runs diverges on a long run: its verdict
+    becomes a failure (cause "diverged late") before CMA-ES and the choice of the best see it; the
+    screen is recorded."""
+    import fuzzadapt.tune.evaluate as evaluate
+    from fuzzadapt.design.search import run_search, tuned_params
+    from fuzzadapt.tune.objective import Objective, Verdict
+
+    training, screen = object(), type("Screen", (), {"horizon": 120.0})()
+    screened = []
+
+    def judged(engine, conditions, objective, candidates):
+        for key, values in candidates.items():
+            if conditions is screen:  # the long runs: whatever is screened diverges at 85 s
+                screened.append(key)
+                yield key, None, [{"success": False, "message": "diverged at t = 85.0 s"}, {"success": True}]
+            else:  # the training runs: every candidate bounded, the cost its lambda
+                cost = float(np.max(dict(values)["controller.lambda"]))
+                yield key, Verdict(cost, True, "", float("nan"), 1, 1, (cost,)), []
+
+    monkeypatch.setattr(evaluate, "judge_candidates", judged)
+    start = scenario_data("robot-deadzone-robust-1khz")[0]
+    params = tuned_params(start, {})
+    out = run_search(None, training, Objective("ise", "mean", True, (), 2), params, deadline=float("inf"),
+                     max_generations=1, screen=screen)
+    assert len(screened) == 1 and out.screens == ((1, 2, "diverged at t = 85.0 s"),)
+    failed = [t for t in out.trials if t.value is None]
+    assert len(failed) == 1 and len(out.trials) == 8  # the screened best, failed; the others stand
+    assert out.best is not None and out.best_value == min(t.value for t in out.trials if t.value is not None)

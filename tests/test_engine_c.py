@@ -149,6 +149,34 @@ def test_a_loop_of_one_pass_is_inlined_and_computes_the_same(c_cache):
     np.testing.assert_array_equal(out, np.asarray(_one_pass(jnp.asarray(x))))
 
 
+def _nested_buffer_loop(x):
+    """Record intervals (the outer loop) of steps (the inner loop) that write a carried buffer, as the
+    delay history is written: the inner loop's initial buffer is read by nothing after it."""
+    buf, step = x[:24].reshape(8, 3), x[24:27]
+
+    def interval(i, c):
+        b, total = c
+
+        def inner(j, bj):
+            k = (3 * i + j) % 8
+            return jax.lax.dynamic_update_slice(bj, bj[(k + 5) % 8][None, :] * 0.5 + step, (k, 0))
+
+        b = jax.lax.fori_loop(0, 3, inner, b)
+        return b, total + jnp.sum(b[i % 8])
+
+    b, total = jax.lax.fori_loop(0, 5, interval, (buf, 0.0))
+    return jnp.concatenate([jnp.ravel(b), total[None]])
+
+
+def test_a_loop_carry_nothing_reads_afterwards_is_not_copied(c_cache):
+    # issue 32: the delay history was copied into each record interval's step loop and back
+    x = np.linspace(-1.0, 1.0, 27)
+    body, out = _run_in_c(_nested_buffer_loop, x, "nested", c_cache)
+    outer = body[body.index("for (int k"):].split("\n    }\n")[0]  # the intervals' loop
+    assert "scan over 3" in outer and not re.search(r"for \(int i\d+ = 0; i\d+ < 24; \+\+i\d+\)", outer), outer  # no copy of the buffer
+    np.testing.assert_array_equal(out, np.asarray(_nested_buffer_loop(jnp.asarray(x))))
+
+
 def _constant_in_a_loop(x):
     """A loop constant that the body updates (a new array each pass, never the constant itself)."""
     big = x * 2.0

@@ -276,6 +276,27 @@ def test_the_limits_are_parameters_and_the_output_saturates(board):
     assert all(np.array_equal(a, c) for a, c in zip(free_state, b.state_values()))  # the law's own update
 
 
+def test_the_projection_bounds_are_parameters(board):
+    """``k0_bound`` (8 in the robot's recommended law) is read from the parameters, not a literal:
+    k0 is projected onto [0, controller_modifications_k0_bound] at each step, whatever that is set to."""
+    b = board("robot-deadzone-recommended-1khz")
+    assert "FA_C(8.0)" not in _function(b.csource.source, "fa_b_law")
+    assert b.params.controller_modifications_k0_bound == 8.0
+    x = _measured(b.parts)
+    k0 = next(m for m in b.csource.state if m.label == "[k0]")
+    start = b.state_values()
+    for bound in (8.0, 2.0):
+        set_values(b.state, b.csource.state, start)
+        getattr(b.state, k0.name)[:] = [7.5] * b.parts.p
+        b.params.controller_modifications_k0_bound = bound
+        assert b.update() == 0
+        status, _ = b.step(0, x)
+        after = np.array(list(getattr(b.state, k0.name)))
+        assert status == 0 and np.all(after <= bound) and np.all(after >= min(bound, 7.5)), (bound, after)
+    b.params.controller_modifications_k0_bound = 0.0
+    assert b.update() == 5 and b.why().startswith("controller.modifications.k0_bound: must be finite and > 0")
+
+
 # --- finding 7 (the saved state): a checked blob ------------------------------------------------------
 
 def test_the_state_blob_is_versioned_hashed_and_checked(board):

@@ -60,7 +60,7 @@ def test_recommended_scenarios_set_the_modifications():
     assert mods.zeta_limit == 1.5 and float(mods.zeta_gain) == 0.01 and float(mods.zeta_deadzone) == 0.2
     assert loop.controller.robust.kind == "tanh"
     paper, _ = build(load_scenario("robot-deadzone"))
-    assert paper.controller.modifications.zeta_limit == float("inf")
+    assert paper.controller.modifications.zeta_limit is None  # off: no projection in the law
     assert float(paper.controller.modifications.zeta_gain) == 1.0
     fast, _ = build(load_scenario("robot-deadzone-robust-1khz-reversed"))
     assert fast.plant.direction_sign == -1.0 and np.allclose(fast.controller.modifications.deadzone, 0.05)

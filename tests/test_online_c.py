@@ -98,3 +98,47 @@ def test_new_gains_reach_the_c_law(pair):
 def test_an_unknown_engine_is_named():
     with pytest.raises(ValueError, match="`engine` must be one of jax, c, got 'fortran'"):
         OnlineController.from_scenario("robot-deadzone", engine="fortran")
+
+
+@pytest.mark.needs_cc
+def test_the_c_engine_is_a_step_engine_of_the_table(pair):
+    """The engines are a table of ``"module:factory"`` paths, resolved on first use; nothing
+    registers itself. CStep keeps the StepEngine contract, and its fast whole-state path (a view
+    of the C struct) reads and writes what the member-by-member one does."""
+    from fuzzadapt.export.online_c import CStep
+    from fuzzadapt.online import engines
+
+    c, _, _, _ = pair
+    assert engines.FACTORIES["c"] == "fuzzadapt.export.online_c:CStep" and engines.factory("c") is CStep
+    assert not hasattr(engines, "register") and engines.ENGINES == ("jax", "c")
+    assert isinstance(c._c, engines.StepEngine) and issubclass(CStep, engines.StepEngine)
+    step = engines.make("c", c)  # a new one: its own state
+    assert step is not c._c and isinstance(step, CStep) and step._order is not None  # the fast path is in use
+    flat = np.random.default_rng(3).normal(size=c._c.state_flats()[0].size)
+    step.set_state((flat,))
+    assert np.array_equal(step.state_flats()[0], flat) and np.array_equal(step._law.state_flats()[0], flat)
+    step._law.set_state((2.0 * flat,))
+    assert np.array_equal(step.state_flats()[0], 2.0 * flat)
+
+
+def test_a_factory_that_makes_no_step_engine_is_refused(monkeypatch):
+    from fuzzadapt.online import engines
+
+    monkeypatch.setitem(engines.FACTORIES, "int", "builtins:id")
+    with pytest.raises(TypeError, match="made a int, not a StepEngine: it lacks step, control, verdict"):
+        engines.make("int", object())
+    with pytest.raises(ValueError, match="no step engine 'fortran'"):
+        engines.factory("fortran")
+
+
+def test_the_online_package_imports_the_c_engine_only_when_asked():
+    """A fresh process: fuzzadapt.online (and a check of engine="c") imports no fuzzadapt.export
+    module; resolving the table's "c" imports its provider."""
+    import subprocess
+    import sys
+
+    code = ("import sys\nfrom fuzzadapt.online import OnlineController, engines\nengines.check('c')\n"
+            "assert not [m for m in sys.modules if m.startswith('fuzzadapt.export')], sys.modules\n"
+            "assert engines.factory('c').__module__ == 'fuzzadapt.export.online_c'\n"
+            "assert 'fuzzadapt.export.online_c' in sys.modules\n")
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120)

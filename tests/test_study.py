@@ -16,11 +16,13 @@ pytestmark = pytest.mark.slow
 def test_full_grid_covers_every_axis():
     runs = grid()
     assert {r[0] for r in runs} == {"robot-deadzone", "robot-backlash", "delay-deadzone", "delay-backlash"}
-    assert {r[1] for r in runs} == {1, -1}
+    assert {r[1] for r in runs} == {1, -1, (1, -1), (-1, 1)}  # every sign pattern of D for p = 2
     assert {r[2] for r in runs} == set(NUSSBAUM)
     assert {r[3] for r in runs} == set(OPTIONS)
     assert {r[4] for r in runs} == {1e-4, 1e-3}
-    assert len(runs) == 4 * 2 * 3 * 5 * 2 and len({key(r) for r in runs}) == len(runs)
+    assert len(runs) == 4 * 4 * 3 * 5 * 2 and len({key(r) for r in runs}) == len(runs)
+    assert {r[1] for r in grid(quick=True)} == {1, -1}
+    assert key(("robot-deadzone", (1, -1), "N3", "paper", 1e-3)) == "robot-deadzone_pn_N3_paper_dt0.001"
 
 
 def test_cases_apply_direction_nussbaum_and_option():
@@ -36,13 +38,15 @@ def test_cases_apply_direction_nussbaum_and_option():
                                                                           "controller.nussbaum": nussbaum})
         return parse_scenario(prepare(settings[case], run.values)[3], case)
 
-    s = scenario("robot-backlash_smooth_dt0.001", -1, "N2")
-    assert s.plant.direction == -1 and s.controller.nussbaum == "N2"
+    s = scenario("robot-backlash_smooth_dt0.001", [-1, -1], "N2")
+    assert list(s.plant.direction) == [-1, -1] and s.controller.nussbaum == "N2"
+    mixed = scenario("robot-backlash_smooth_dt0.001", [1, -1], "N2")
+    assert list(mixed.plant.direction) == [1, -1]
     assert s.controller.robust == "tanh" and s.simulation.dt == 1e-3 and s.simulation.t_final == 30.0
     assert s.actuator.kind == "backlash"
-    paper = scenario("delay-deadzone_paper_dt0.0001", 1, "N3")
+    paper = scenario("delay-deadzone_paper_dt0.0001", [1, 1], "N3")
     assert paper.controller.robust == "sign" and paper.controller.modifications.deadzone == 0.0
-    recommended = scenario("robot-deadzone_recommended_dt0.001", 1, "N3")
+    recommended = scenario("robot-deadzone_recommended_dt0.001", [1, 1], "N3")
     assert recommended.controller.robust_width == 0.2  # robot-deadzone-robust-1khz
 
 

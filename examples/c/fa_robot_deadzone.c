@@ -6,7 +6,7 @@
 #include "fa_robot_deadzone.h"
 
 #if defined(__FAST_MATH__) || (defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__)
-#error "fa_robot_deadzone.c: -ffast-math or -ffinite-math-only would remove the NaN and divergence checks"
+#error "-ffast-math or -ffinite-math-only would remove the NaN and divergence checks"
 /* build this file without them (-fno-fast-math); the rest of a program may use them */
 #endif
 
@@ -17,6 +17,13 @@
 #endif
 #define FA_C(x) ((fa_real)(x))  /* a constant, rounded once */
 #define FA_T(x) ((fa_time)(x))  /* a constant of the time and the reference (double) */
+#if defined(__GNUC__)  /* a rule system's function: its temporaries in a frame of its own */
+#define FA_NOINLINE __attribute__((noinline))
+#elif defined(_MSC_VER)
+#define FA_NOINLINE __declspec(noinline)
+#else
+#define FA_NOINLINE
+#endif
 
 static inline fa_real fa_max(fa_real a, fa_real b) { return (a != a || a > b) ? a : b; }
 static inline fa_real fa_min(fa_real a, fa_real b) { return (a != a || a < b) ? a : b; }
@@ -42,17 +49,17 @@ static void fa_robot_deadzone_prepare(fa_robot_deadzone_params *params)
     params->derived.c2[0] = params->controller_lam[1];
     params->derived.c2[1] = v3;
     /* controllers/base.py:169 (ControllerMixin._theta_laws.<locals>.<genexpr>) */
-    fa_real v9 = (-params->controller_sigma[0]);  /* 31 neg */
-    fa_real v10 = (v9 * params->controller_gamma1[0]);  /* 34 mul */
-    fa_real v11 = (-params->controller_sigma[1]);  /* 39 neg */
-    fa_real v12 = (v11 * params->controller_gamma1[1]);  /* 42 mul */
+    fa_real v9 = (-params->controller_sigma[0]);  /* 23 neg */
+    fa_real v10 = (v9 * params->controller_gamma1[0]);  /* 26 mul */
+    fa_real v11 = (-params->controller_sigma[1]);  /* 31 neg */
+    fa_real v12 = (v11 * params->controller_gamma1[1]);  /* 34 mul */
     /* the constants of the step (params->derived) */
-    /* with fuzzy.py:89 (uniform_partition) */
+    /* with fuzzy.py:101 (uniform_partition) */
     for (int i0 = 0; i0 < 4; ++i0) {
         params->derived.c0[i0] = (FA_C(2.0) / (params->controller_approximators_1_basis_hi[i0] -
                 params->controller_approximators_1_basis_lo[i0]));
     }
-    /* with fuzzy.py:89 (uniform_partition) */
+    /* with fuzzy.py:101 (uniform_partition) */
     for (int i0 = 0; i0 < 5; ++i0) {
         params->derived.c3[i0] = (FA_C(2.0) / (params->controller_approximators_0_basis_hi[i0] -
                 params->controller_approximators_0_basis_lo[i0]));
@@ -61,9 +68,280 @@ static void fa_robot_deadzone_prepare(fa_robot_deadzone_params *params)
     params->derived.c5 = v12;
 }
 
+/* A rule system's evaluation, the jit call rules_81 of the jaxpr (fuzzy.py:328 (GridBasis.evaluate)), equation by
+        equation: in0[4], in1[4], in2[4], in3[4] -> out0[27], out1[27], out2[27] (the call's operands and results, in
+        order; a constant operand is folded into the body). */
+FA_NOINLINE static void fa_robot_deadzone_rules_81(const fa_real *in0, const fa_real *in1, const fa_real *in2, const
+        fa_real *in3, fa_real *out0, fa_real *out1, fa_real *out2)
+{
+    /* fuzzy.py:102 (uniform_partition) */
+    fa_real v5[4];  /* 2 mul */
+    /* with fuzzy.py:101 (uniform_partition) */
+    for (int i0 = 0; i0 < 4; ++i0) {
+        v5[i0] = ((fa_min(in1[i0], fa_max(in2[i0], in0[i0])) - in2[i0]) * in3[i0]);
+    }
+    fa_real v6[12];  /* 4 sub */
+    for (int i0 = 0; i0 < 4; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            v6[i0 * 3 + i1] = (v5[i0] - fa_robot_deadzone_k0[i1]);
+        }
+    }
+    fa_real v10[12];  /* 7 max */
+    for (int i0 = 0; i0 < 12; ++i0) {
+        v10[i0] = fa_max(FA_C(0.0), (FA_C(1.0) - FA_M(fabs)(v6[i0])));
+    }
+    /* fuzzy.py:309 (GridBasis.strengths_by_chunk) */
+    fa_real strength_12[3];  /* 21 reshape */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        strength_12[i0] = (v10[0] * v10[i0 + 3]);
+    }
+    fa_real strength_13[9];  /* 24 mul */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            strength_13[i0 * 3 + i1] = (strength_12[i0] * v10[i1 + 6]);
+        }
+    }
+    /* strength_14: written into out0 */
+    for (int i0 = 0; i0 < 9; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            out0[i0 * 3 + i1] = (strength_13[i0] * v10[i1 + 9]);
+        }
+    }
+    fa_real strength_16[3];  /* 35 reshape */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        strength_16[i0] = (v10[1] * v10[i0 + 3]);
+    }
+    fa_real strength_17[9];  /* 38 mul */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            strength_17[i0 * 3 + i1] = (strength_16[i0] * v10[i1 + 6]);
+        }
+    }
+    /* strength_18: written into out1 */
+    for (int i0 = 0; i0 < 9; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            out1[i0 * 3 + i1] = (strength_17[i0] * v10[i1 + 9]);
+        }
+    }
+    fa_real strength_20[3];  /* 49 reshape */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        strength_20[i0] = (v10[2] * v10[i0 + 3]);
+    }
+    fa_real strength_21[9];  /* 52 mul */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            strength_21[i0 * 3 + i1] = (strength_20[i0] * v10[i1 + 6]);
+        }
+    }
+    /* strength_22: written into out2 */
+    for (int i0 = 0; i0 < 9; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            out2[i0 * 3 + i1] = (strength_21[i0] * v10[i1 + 9]);
+        }
+    }
+}
+
+/* A rule system's evaluation, the jit call rules_243 of the jaxpr (fuzzy.py:328 (GridBasis.evaluate)), equation by
+        equation: in0[5], in1[5], in2[5], in3[5] -> out0[27], out1[27], out2[27], out3[27], out4[27], out5[27],
+        out6[27], out7[27], out8[27] (the call's operands and results, in order; a constant operand is folded into the
+        body). */
+FA_NOINLINE static void fa_robot_deadzone_rules_243(const fa_real *in0, const fa_real *in1, const fa_real *in2, const
+        fa_real *in3, fa_real *out0, fa_real *out1, fa_real *out2, fa_real *out3, fa_real *out4, fa_real *out5,
+        fa_real *out6, fa_real *out7, fa_real *out8)
+{
+    /* fuzzy.py:102 (uniform_partition) */
+    fa_real v5[5];  /* 2 mul */
+    /* with fuzzy.py:101 (uniform_partition) */
+    for (int i0 = 0; i0 < 5; ++i0) {
+        v5[i0] = ((fa_min(in1[i0], fa_max(in2[i0], in0[i0])) - in2[i0]) * in3[i0]);
+    }
+    fa_real v6[15];  /* 4 sub */
+    for (int i0 = 0; i0 < 5; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            v6[i0 * 3 + i1] = (v5[i0] - fa_robot_deadzone_k0[i1]);
+        }
+    }
+    fa_real v10[15];  /* 7 max */
+    for (int i0 = 0; i0 < 15; ++i0) {
+        v10[i0] = fa_max(FA_C(0.0), (FA_C(1.0) - FA_M(fabs)(v6[i0])));
+    }
+    /* fuzzy.py:307 (GridBasis.strengths_by_chunk) */
+    fa_real strength_11 = (v10[0] * v10[3]);  /* 22 mul */
+    /* fuzzy.py:309 (GridBasis.strengths_by_chunk) */
+    fa_real strength_13[3];  /* 26 reshape */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        strength_13[i0] = (strength_11 * v10[i0 + 6]);
+    }
+    fa_real strength_14[9];  /* 29 mul */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            strength_14[i0 * 3 + i1] = (strength_13[i0] * v10[i1 + 9]);
+        }
+    }
+    /* strength_15: written into out0 */
+    for (int i0 = 0; i0 < 9; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            out0[i0 * 3 + i1] = (strength_14[i0] * v10[i1 + 12]);
+        }
+    }
+    /* fuzzy.py:307 (GridBasis.strengths_by_chunk) */
+    fa_real strength_16 = (v10[0] * v10[4]);  /* 39 mul */
+    /* fuzzy.py:309 (GridBasis.strengths_by_chunk) */
+    fa_real strength_18[3];  /* 43 reshape */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        strength_18[i0] = (strength_16 * v10[i0 + 6]);
+    }
+    fa_real strength_19[9];  /* 46 mul */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            strength_19[i0 * 3 + i1] = (strength_18[i0] * v10[i1 + 9]);
+        }
+    }
+    /* strength_20: written into out1 */
+    for (int i0 = 0; i0 < 9; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            out1[i0 * 3 + i1] = (strength_19[i0] * v10[i1 + 12]);
+        }
+    }
+    /* fuzzy.py:307 (GridBasis.strengths_by_chunk) */
+    fa_real strength_21 = (v10[0] * v10[5]);  /* 56 mul */
+    /* fuzzy.py:309 (GridBasis.strengths_by_chunk) */
+    fa_real strength_23[3];  /* 60 reshape */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        strength_23[i0] = (strength_21 * v10[i0 + 6]);
+    }
+    fa_real strength_24[9];  /* 63 mul */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            strength_24[i0 * 3 + i1] = (strength_23[i0] * v10[i1 + 9]);
+        }
+    }
+    /* strength_25: written into out2 */
+    for (int i0 = 0; i0 < 9; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            out2[i0 * 3 + i1] = (strength_24[i0] * v10[i1 + 12]);
+        }
+    }
+    /* fuzzy.py:307 (GridBasis.strengths_by_chunk) */
+    fa_real strength_26 = (v10[1] * v10[3]);  /* 73 mul */
+    /* fuzzy.py:309 (GridBasis.strengths_by_chunk) */
+    fa_real strength_28[3];  /* 77 reshape */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        strength_28[i0] = (strength_26 * v10[i0 + 6]);
+    }
+    fa_real strength_29[9];  /* 80 mul */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            strength_29[i0 * 3 + i1] = (strength_28[i0] * v10[i1 + 9]);
+        }
+    }
+    /* strength_30: written into out3 */
+    for (int i0 = 0; i0 < 9; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            out3[i0 * 3 + i1] = (strength_29[i0] * v10[i1 + 12]);
+        }
+    }
+    /* fuzzy.py:307 (GridBasis.strengths_by_chunk) */
+    fa_real strength_31 = (v10[1] * v10[4]);  /* 90 mul */
+    /* fuzzy.py:309 (GridBasis.strengths_by_chunk) */
+    fa_real strength_33[3];  /* 94 reshape */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        strength_33[i0] = (strength_31 * v10[i0 + 6]);
+    }
+    fa_real strength_34[9];  /* 97 mul */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            strength_34[i0 * 3 + i1] = (strength_33[i0] * v10[i1 + 9]);
+        }
+    }
+    /* strength_35: written into out4 */
+    for (int i0 = 0; i0 < 9; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            out4[i0 * 3 + i1] = (strength_34[i0] * v10[i1 + 12]);
+        }
+    }
+    /* fuzzy.py:307 (GridBasis.strengths_by_chunk) */
+    fa_real strength_36 = (v10[1] * v10[5]);  /* 107 mul */
+    /* fuzzy.py:309 (GridBasis.strengths_by_chunk) */
+    fa_real strength_38[3];  /* 111 reshape */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        strength_38[i0] = (strength_36 * v10[i0 + 6]);
+    }
+    fa_real strength_39[9];  /* 114 mul */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            strength_39[i0 * 3 + i1] = (strength_38[i0] * v10[i1 + 9]);
+        }
+    }
+    /* strength_40: written into out5 */
+    for (int i0 = 0; i0 < 9; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            out5[i0 * 3 + i1] = (strength_39[i0] * v10[i1 + 12]);
+        }
+    }
+    /* fuzzy.py:307 (GridBasis.strengths_by_chunk) */
+    fa_real strength_41 = (v10[2] * v10[3]);  /* 124 mul */
+    /* fuzzy.py:309 (GridBasis.strengths_by_chunk) */
+    fa_real strength_43[3];  /* 128 reshape */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        strength_43[i0] = (strength_41 * v10[i0 + 6]);
+    }
+    fa_real strength_44[9];  /* 131 mul */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            strength_44[i0 * 3 + i1] = (strength_43[i0] * v10[i1 + 9]);
+        }
+    }
+    /* strength_45: written into out6 */
+    for (int i0 = 0; i0 < 9; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            out6[i0 * 3 + i1] = (strength_44[i0] * v10[i1 + 12]);
+        }
+    }
+    /* fuzzy.py:307 (GridBasis.strengths_by_chunk) */
+    fa_real strength_46 = (v10[2] * v10[4]);  /* 141 mul */
+    /* fuzzy.py:309 (GridBasis.strengths_by_chunk) */
+    fa_real strength_48[3];  /* 145 reshape */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        strength_48[i0] = (strength_46 * v10[i0 + 6]);
+    }
+    fa_real strength_49[9];  /* 148 mul */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            strength_49[i0 * 3 + i1] = (strength_48[i0] * v10[i1 + 9]);
+        }
+    }
+    /* strength_50: written into out7 */
+    for (int i0 = 0; i0 < 9; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            out7[i0 * 3 + i1] = (strength_49[i0] * v10[i1 + 12]);
+        }
+    }
+    /* fuzzy.py:307 (GridBasis.strengths_by_chunk) */
+    fa_real strength_51 = (v10[2] * v10[5]);  /* 158 mul */
+    /* fuzzy.py:309 (GridBasis.strengths_by_chunk) */
+    fa_real strength_53[3];  /* 162 reshape */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        strength_53[i0] = (strength_51 * v10[i0 + 6]);
+    }
+    fa_real strength_54[9];  /* 165 mul */
+    for (int i0 = 0; i0 < 3; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            strength_54[i0 * 3 + i1] = (strength_53[i0] * v10[i1 + 9]);
+        }
+    }
+    /* strength_55: written into out8 */
+    for (int i0 = 0; i0 < 9; ++i0) {
+        for (int i1 = 0; i1 < 3; ++i1) {
+            out8[i0 * 3 + i1] = (strength_54[i0] * v10[i1 + 12]);
+        }
+    }
+}
+
 /* One sample of the law, input [x, xd], output [v, verdict] and the new state: the jaxpr of
    fuzzadapt.online.law.law_function, equation by equation (the numbers are the equations' places in
-   it, nested calls as outer.inner; the comments above the code name the source lines). */
+   it, nested calls as outer.inner; the comments above the code name the source lines); each rule
+   system's evaluation is a call of its function above. */
 static void fa_robot_deadzone_law(const fa_robot_deadzone_params *params, const fa_robot_deadzone_state *state, const
         fa_real *inp, fa_real *out, fa_robot_deadzone_state *next)
 {
@@ -109,576 +387,339 @@ static void fa_robot_deadzone_law(const fa_robot_deadzone_params *params, const 
     v14[1] = inp[1];
     v14[2] = inp[2];
     v14[3] = inp[3];
-    /* fuzzy.py:90 (uniform_partition) */
-    fa_real v19[4];  /* 27 mul */
-    /* with fuzzy.py:89 (uniform_partition) */
-    for (int i0 = 0; i0 < 4; ++i0) {
-        v19[i0] = ((fa_min(params->controller_approximators_1_basis_hi[i0],
-                fa_max(params->controller_approximators_1_basis_lo[i0], v14[i0])) -
-                params->controller_approximators_1_basis_lo[i0]) * params->derived.c0[i0]);
-    }
-    fa_real v20[12];  /* 29 sub */
-    for (int i0 = 0; i0 < 4; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            v20[i0 * 3 + i1] = (v19[i0] - fa_robot_deadzone_k0[i1]);
-        }
-    }
-    fa_real v24[12];  /* 32 max */
-    for (int i0 = 0; i0 < 12; ++i0) {
-        v24[i0] = fa_max(FA_C(0.0), (FA_C(1.0) - FA_M(fabs)(v20[i0])));
-    }
-    /* fuzzy.py:297 (GridBasis.strengths_by_chunk) */
-    fa_real strength_26[3];  /* 46 reshape */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        strength_26[i0] = (v24[0] * v24[i0 + 3]);
-    }
-    fa_real strength_27[9];  /* 49 mul */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_27[i0 * 3 + i1] = (strength_26[i0] * v24[i1 + 6]);
-        }
-    }
-    fa_real strength_28[27];  /* 53 mul */
-    for (int i0 = 0; i0 < 9; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_28[i0 * 3 + i1] = (strength_27[i0] * v24[i1 + 9]);
-        }
-    }
-    fa_real strength_30[3];  /* 60 reshape */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        strength_30[i0] = (v24[1] * v24[i0 + 3]);
-    }
-    fa_real strength_31[9];  /* 63 mul */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_31[i0 * 3 + i1] = (strength_30[i0] * v24[i1 + 6]);
-        }
-    }
-    fa_real strength_32[27];  /* 67 mul */
-    for (int i0 = 0; i0 < 9; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_32[i0 * 3 + i1] = (strength_31[i0] * v24[i1 + 9]);
-        }
-    }
-    fa_real strength_34[3];  /* 74 reshape */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        strength_34[i0] = (v24[2] * v24[i0 + 3]);
-    }
-    fa_real strength_35[9];  /* 77 mul */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_35[i0 * 3 + i1] = (strength_34[i0] * v24[i1 + 6]);
-        }
-    }
-    fa_real strength_36[27];  /* 81 mul */
-    for (int i0 = 0; i0 < 9; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_36[i0 * 3 + i1] = (strength_35[i0] * v24[i1 + 9]);
-        }
-    }
-    /* controllers/approximator.py:117 (BasisValue.dot) */
-    fa_real v42 = FA_C(0.0);  /* 88 reduce_sum */
+    /* fuzzy.py:328 (GridBasis.evaluate) */
+    fa_real psi_15[27];  /* 25 rules_81 */
+    fa_real psi_16[27];  /* 25 rules_81 */
+    fa_real psi_17[27];  /* 25 rules_81 */
+    fa_robot_deadzone_rules_81(v14, params->controller_approximators_1_basis_hi,
+            params->controller_approximators_1_basis_lo, params->derived.c0, psi_15, psi_16, psi_17);
+    /* controllers/approximator.py:116 (BasisValue.dot) */
+    fa_real v23 = FA_C(0.0);  /* 31 reduce_sum */
     for (int i0 = 0; i0 < 27; ++i0) {
-        v42 = v42 + (((state->theta_1_chunks_0[i0] * strength_28[i0]) + (state->theta_1_chunks_1[i0] *
-                strength_32[i0])) + (state->theta_1_chunks_2[i0] * strength_36[i0]));
+        v23 = v23 + (((state->theta_1_chunks_0[i0] * psi_15[i0]) + (state->theta_1_chunks_1[i0] * psi_16[i0])) +
+                (state->theta_1_chunks_2[i0] * psi_17[i0]));
     }
     /* controllers/laws.py:39 (sequential_control) */
-    fa_real b_43 = (state->k0[1] * v13[1]);  /* 93 mul */
-    fa_real b_44 = (v42 + b_43);  /* 94 add */
-    fa_real b_45 = (params->controller_k1[1] * v5[1]);  /* 97 mul */
-    fa_real b_46 = (b_44 + b_45);  /* 98 add */
+    fa_real b_24 = (state->k0[1] * v13[1]);  /* 36 mul */
+    fa_real b_25 = (v23 + b_24);  /* 37 add */
+    fa_real b_26 = (params->controller_k1[1] * v5[1]);  /* 40 mul */
+    fa_real b_27 = (b_25 + b_26);  /* 41 add */
     /* controllers/laws.py:40 (sequential_control) */
-    fa_real v_47 = (gain_11 * b_46);  /* 101 mul */
+    fa_real v_28 = (gain_11 * b_27);  /* 44 mul */
     /* controllers/approximator.py:67 (FuzzyApproximator._inputs) */
-    fa_real v48[5];  /* 110 stack */
-    v48[0] = inp[0];
-    v48[1] = inp[1];
-    v48[2] = inp[2];
-    v48[3] = inp[3];
-    v48[4] = v_47;
-    /* fuzzy.py:90 (uniform_partition) */
-    fa_real v53[5];  /* 113 mul */
-    /* with fuzzy.py:89 (uniform_partition) */
-    for (int i0 = 0; i0 < 5; ++i0) {
-        v53[i0] = ((fa_min(params->controller_approximators_0_basis_hi[i0],
-                fa_max(params->controller_approximators_0_basis_lo[i0], v48[i0])) -
-                params->controller_approximators_0_basis_lo[i0]) * params->derived.c3[i0]);
-    }
-    fa_real v54[15];  /* 115 sub */
-    for (int i0 = 0; i0 < 5; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            v54[i0 * 3 + i1] = (v53[i0] - fa_robot_deadzone_k0[i1]);
-        }
-    }
-    fa_real v58[15];  /* 118 max */
-    for (int i0 = 0; i0 < 15; ++i0) {
-        v58[i0] = fa_max(FA_C(0.0), (FA_C(1.0) - FA_M(fabs)(v54[i0])));
-    }
-    /* fuzzy.py:295 (GridBasis.strengths_by_chunk) */
-    fa_real strength_59 = (v58[0] * v58[3]);  /* 133 mul */
-    /* fuzzy.py:297 (GridBasis.strengths_by_chunk) */
-    fa_real strength_61[3];  /* 137 reshape */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        strength_61[i0] = (strength_59 * v58[i0 + 6]);
-    }
-    fa_real strength_62[9];  /* 140 mul */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_62[i0 * 3 + i1] = (strength_61[i0] * v58[i1 + 9]);
-        }
-    }
-    fa_real strength_63[27];  /* 144 mul */
-    for (int i0 = 0; i0 < 9; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_63[i0 * 3 + i1] = (strength_62[i0] * v58[i1 + 12]);
-        }
-    }
-    /* fuzzy.py:295 (GridBasis.strengths_by_chunk) */
-    fa_real strength_64 = (v58[0] * v58[4]);  /* 150 mul */
-    /* fuzzy.py:297 (GridBasis.strengths_by_chunk) */
-    fa_real strength_66[3];  /* 154 reshape */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        strength_66[i0] = (strength_64 * v58[i0 + 6]);
-    }
-    fa_real strength_67[9];  /* 157 mul */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_67[i0 * 3 + i1] = (strength_66[i0] * v58[i1 + 9]);
-        }
-    }
-    fa_real strength_68[27];  /* 161 mul */
-    for (int i0 = 0; i0 < 9; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_68[i0 * 3 + i1] = (strength_67[i0] * v58[i1 + 12]);
-        }
-    }
-    /* fuzzy.py:295 (GridBasis.strengths_by_chunk) */
-    fa_real strength_69 = (v58[0] * v58[5]);  /* 167 mul */
-    /* fuzzy.py:297 (GridBasis.strengths_by_chunk) */
-    fa_real strength_71[3];  /* 171 reshape */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        strength_71[i0] = (strength_69 * v58[i0 + 6]);
-    }
-    fa_real strength_72[9];  /* 174 mul */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_72[i0 * 3 + i1] = (strength_71[i0] * v58[i1 + 9]);
-        }
-    }
-    fa_real strength_73[27];  /* 178 mul */
-    for (int i0 = 0; i0 < 9; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_73[i0 * 3 + i1] = (strength_72[i0] * v58[i1 + 12]);
-        }
-    }
-    /* fuzzy.py:295 (GridBasis.strengths_by_chunk) */
-    fa_real strength_74 = (v58[1] * v58[3]);  /* 184 mul */
-    /* fuzzy.py:297 (GridBasis.strengths_by_chunk) */
-    fa_real strength_76[3];  /* 188 reshape */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        strength_76[i0] = (strength_74 * v58[i0 + 6]);
-    }
-    fa_real strength_77[9];  /* 191 mul */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_77[i0 * 3 + i1] = (strength_76[i0] * v58[i1 + 9]);
-        }
-    }
-    fa_real strength_78[27];  /* 195 mul */
-    for (int i0 = 0; i0 < 9; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_78[i0 * 3 + i1] = (strength_77[i0] * v58[i1 + 12]);
-        }
-    }
-    /* fuzzy.py:295 (GridBasis.strengths_by_chunk) */
-    fa_real strength_79 = (v58[1] * v58[4]);  /* 201 mul */
-    /* fuzzy.py:297 (GridBasis.strengths_by_chunk) */
-    fa_real strength_81[3];  /* 205 reshape */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        strength_81[i0] = (strength_79 * v58[i0 + 6]);
-    }
-    fa_real strength_82[9];  /* 208 mul */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_82[i0 * 3 + i1] = (strength_81[i0] * v58[i1 + 9]);
-        }
-    }
-    fa_real strength_83[27];  /* 212 mul */
-    for (int i0 = 0; i0 < 9; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_83[i0 * 3 + i1] = (strength_82[i0] * v58[i1 + 12]);
-        }
-    }
-    /* fuzzy.py:295 (GridBasis.strengths_by_chunk) */
-    fa_real strength_84 = (v58[1] * v58[5]);  /* 218 mul */
-    /* fuzzy.py:297 (GridBasis.strengths_by_chunk) */
-    fa_real strength_86[3];  /* 222 reshape */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        strength_86[i0] = (strength_84 * v58[i0 + 6]);
-    }
-    fa_real strength_87[9];  /* 225 mul */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_87[i0 * 3 + i1] = (strength_86[i0] * v58[i1 + 9]);
-        }
-    }
-    fa_real strength_88[27];  /* 229 mul */
-    for (int i0 = 0; i0 < 9; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_88[i0 * 3 + i1] = (strength_87[i0] * v58[i1 + 12]);
-        }
-    }
-    /* fuzzy.py:295 (GridBasis.strengths_by_chunk) */
-    fa_real strength_89 = (v58[2] * v58[3]);  /* 235 mul */
-    /* fuzzy.py:297 (GridBasis.strengths_by_chunk) */
-    fa_real strength_91[3];  /* 239 reshape */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        strength_91[i0] = (strength_89 * v58[i0 + 6]);
-    }
-    fa_real strength_92[9];  /* 242 mul */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_92[i0 * 3 + i1] = (strength_91[i0] * v58[i1 + 9]);
-        }
-    }
-    fa_real strength_93[27];  /* 246 mul */
-    for (int i0 = 0; i0 < 9; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_93[i0 * 3 + i1] = (strength_92[i0] * v58[i1 + 12]);
-        }
-    }
-    /* fuzzy.py:295 (GridBasis.strengths_by_chunk) */
-    fa_real strength_94 = (v58[2] * v58[4]);  /* 252 mul */
-    /* fuzzy.py:297 (GridBasis.strengths_by_chunk) */
-    fa_real strength_96[3];  /* 256 reshape */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        strength_96[i0] = (strength_94 * v58[i0 + 6]);
-    }
-    fa_real strength_97[9];  /* 259 mul */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_97[i0 * 3 + i1] = (strength_96[i0] * v58[i1 + 9]);
-        }
-    }
-    fa_real strength_98[27];  /* 263 mul */
-    for (int i0 = 0; i0 < 9; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_98[i0 * 3 + i1] = (strength_97[i0] * v58[i1 + 12]);
-        }
-    }
-    /* fuzzy.py:295 (GridBasis.strengths_by_chunk) */
-    fa_real strength_99 = (v58[2] * v58[5]);  /* 269 mul */
-    /* fuzzy.py:297 (GridBasis.strengths_by_chunk) */
-    fa_real strength_101[3];  /* 273 reshape */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        strength_101[i0] = (strength_99 * v58[i0 + 6]);
-    }
-    fa_real strength_102[9];  /* 276 mul */
-    for (int i0 = 0; i0 < 3; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_102[i0 * 3 + i1] = (strength_101[i0] * v58[i1 + 9]);
-        }
-    }
-    fa_real strength_103[27];  /* 280 mul */
-    for (int i0 = 0; i0 < 9; ++i0) {
-        for (int i1 = 0; i1 < 3; ++i1) {
-            strength_103[i0 * 3 + i1] = (strength_102[i0] * v58[i1 + 12]);
-        }
-    }
-    /* controllers/approximator.py:117 (BasisValue.dot) */
-    fa_real v121 = FA_C(0.0);  /* 299 reduce_sum */
+    fa_real v29[5];  /* 53 stack */
+    v29[0] = inp[0];
+    v29[1] = inp[1];
+    v29[2] = inp[2];
+    v29[3] = inp[3];
+    v29[4] = v_28;
+    /* fuzzy.py:328 (GridBasis.evaluate) */
+    fa_real psi_30[27];  /* 54 rules_243 */
+    fa_real psi_31[27];  /* 54 rules_243 */
+    fa_real psi_32[27];  /* 54 rules_243 */
+    fa_real psi_33[27];  /* 54 rules_243 */
+    fa_real psi_34[27];  /* 54 rules_243 */
+    fa_real psi_35[27];  /* 54 rules_243 */
+    fa_real psi_36[27];  /* 54 rules_243 */
+    fa_real psi_37[27];  /* 54 rules_243 */
+    fa_real psi_38[27];  /* 54 rules_243 */
+    fa_robot_deadzone_rules_243(v29, params->controller_approximators_0_basis_hi,
+            params->controller_approximators_0_basis_lo, params->derived.c3, psi_30, psi_31, psi_32, psi_33, psi_34,
+            psi_35, psi_36, psi_37, psi_38);
+    /* controllers/approximator.py:116 (BasisValue.dot) */
+    fa_real v56 = FA_C(0.0);  /* 72 reduce_sum */
     for (int i0 = 0; i0 < 27; ++i0) {
-        v121 = v121 + (((((((((state->theta_0_chunks_0[i0] * strength_63[i0]) + (state->theta_0_chunks_1[i0] *
-                strength_68[i0])) + (state->theta_0_chunks_2[i0] * strength_73[i0])) + (state->theta_0_chunks_3[i0] *
-                strength_78[i0])) + (state->theta_0_chunks_4[i0] * strength_83[i0])) + (state->theta_0_chunks_5[i0] *
-                strength_88[i0])) + (state->theta_0_chunks_6[i0] * strength_93[i0])) + (state->theta_0_chunks_7[i0] *
-                strength_98[i0])) + (state->theta_0_chunks_8[i0] * strength_103[i0]));
+        v56 = v56 + (((((((((state->theta_0_chunks_0[i0] * psi_30[i0]) + (state->theta_0_chunks_1[i0] * psi_31[i0])) +
+                (state->theta_0_chunks_2[i0] * psi_32[i0])) + (state->theta_0_chunks_3[i0] * psi_33[i0])) +
+                (state->theta_0_chunks_4[i0] * psi_34[i0])) + (state->theta_0_chunks_5[i0] * psi_35[i0])) +
+                (state->theta_0_chunks_6[i0] * psi_36[i0])) + (state->theta_0_chunks_7[i0] * psi_37[i0])) +
+                (state->theta_0_chunks_8[i0] * psi_38[i0]));
     }
     /* controllers/laws.py:39 (sequential_control) */
-    fa_real b_122 = (state->k0[0] * v13[0]);  /* 304 mul */
-    fa_real b_123 = (v121 + b_122);  /* 305 add */
-    fa_real b_124 = (params->controller_k1[0] * v5[0]);  /* 308 mul */
-    fa_real b_125 = (b_123 + b_124);  /* 309 add */
+    fa_real b_57 = (state->k0[0] * v13[0]);  /* 77 mul */
+    fa_real b_58 = (v56 + b_57);  /* 78 add */
+    fa_real b_59 = (params->controller_k1[0] * v5[0]);  /* 81 mul */
+    fa_real b_60 = (b_58 + b_59);  /* 82 add */
     /* controllers/laws.py:40 (sequential_control) */
-    fa_real v_126 = (gain_11 * b_125);  /* 312 mul */
+    fa_real v_61 = (gain_11 * b_60);  /* 85 mul */
     /* controllers/laws.py:43 (sequential_control) */
-    fa_real v127[2];  /* 313 stack */
-    v127[0] = v_126;
-    v127[1] = v_47;
-    fa_real v128[2];  /* 314 stack */
-    v128[0] = b_125;
-    v128[1] = b_46;
-    /* controllers/modifications.py:203 (Modifications.active) */
-    fa_real on_130[2];  /* 315 abs */
+    fa_real v62[2];  /* 86 stack */
+    v62[0] = v_61;
+    v62[1] = v_28;
+    fa_real v63[2];  /* 87 stack */
+    v63[0] = b_60;
+    v63[1] = b_27;
+    /* controllers/modifications.py:202 (Modifications.active) */
+    fa_real on_65[2];  /* 88 abs */
     for (int i0 = 0; i0 < 2; ++i0) {
-        on_130[i0] = FA_M(fabs)(v5[i0]);
+        on_65[i0] = FA_M(fabs)(v5[i0]);
     }
-    fa_real on_133[2];  /* 317 convert_element_type */
+    fa_real on_68[2];  /* 90 convert_element_type */
     for (int i0 = 0; i0 < 2; ++i0) {
-        on_133[i0] = ((fa_real)((uint8_t)(on_130[i0] > params->controller_modifications_deadzone[i0])));
+        on_68[i0] = ((fa_real)((uint8_t)(on_65[i0] > params->controller_modifications_deadzone[i0])));
     }
     /* controllers/base.py:169 (ControllerMixin._theta_laws.<locals>.<genexpr>) */
-    fa_real v134 = FA_M(fabs)(v5[0]);  /* 320 abs */
-    fa_real v135 = (params->derived.c4 * v134);  /* 321 mul */
-    fa_real v136 = (params->controller_gamma1[0] * v5[0]);  /* 324 mul */
-    fa_real v173 = FA_M(fabs)(v5[1]);  /* 365 abs */
-    fa_real v174 = (params->derived.c5 * v173);  /* 366 mul */
-    fa_real v175 = (params->controller_gamma1[1] * v5[1]);  /* 369 mul */
-    /* controllers/search.py:153 (NussbaumSearch.rate) */
-    fa_real v197 = FA_C(0.0);  /* 398 reduce_sum */
+    fa_real v69 = FA_M(fabs)(v5[0]);  /* 93 abs */
+    fa_real v70 = (params->derived.c4 * v69);  /* 94 mul */
+    fa_real v71 = (params->controller_gamma1[0] * v5[0]);  /* 97 mul */
+    fa_real v108 = FA_M(fabs)(v5[1]);  /* 138 abs */
+    fa_real v109 = (params->derived.c5 * v108);  /* 139 mul */
+    fa_real v110 = (params->controller_gamma1[1] * v5[1]);  /* 142 mul */
+    /* controllers/search.py:152 (NussbaumSearch.rate) */
+    fa_real v132 = FA_C(0.0);  /* 171 reduce_sum */
     for (int i0 = 0; i0 < 2; ++i0) {
-        v197 = v197 + (((on_133[i0] * ((fa_real)((uint8_t)(on_130[i0] >
-                params->controller_modifications_zeta_deadzone)))) * v128[i0]) * v5[i0]);
+        v132 = v132 + (((on_68[i0] * ((fa_real)((uint8_t)(on_65[i0] >
+                params->controller_modifications_zeta_deadzone)))) * v63[i0]) * v5[i0]);
     }
-    fa_real v198 = (params->controller_modifications_zeta_gain * v197);  /* 399 mul */
-    fa_real v199 = (params->controller_modifications_leak_zeta * state->zeta);  /* 400 mul */
-    fa_real v200 = (v198 - v199);  /* 401 sub */
+    fa_real v133 = (params->controller_modifications_zeta_gain * v132);  /* 172 mul */
+    fa_real v134 = (params->controller_modifications_leak_zeta * state->zeta);  /* 173 mul */
+    fa_real v135 = (v133 - v134);  /* 174 sub */
     /* controllers/update.py:119 (SampledLaw.advance.<locals>.<lambda>) */
-    /* new_203: written into next->k0 */
+    /* new_138: written into next->k0 */
     /* with controllers/base.py:162 (ControllerMixin.sequential) */
     for (int i0 = 0; i0 < 2; ++i0) {
-        next->k0[i0] = (state->k0[i0] + (params->dt * (((on_133[i0] * params->controller_gamma0[i0]) * on_130[i0]) -
+        next->k0[i0] = (state->k0[i0] + (params->dt * (((on_68[i0] * params->controller_gamma0[i0]) * on_65[i0]) -
                 (params->controller_modifications_leak_k0[i0] * state->k0[i0]))));
     }
-    /* new_206: written into next->theta_0_chunks_0 */
-    /* with controllers/approximator.py:122 (BasisValue.law.<locals>.<genexpr>) */
+    /* new_141: written into next->theta_0_chunks_0 */
+    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
-        next->theta_0_chunks_0[i0] = (state->theta_0_chunks_0[i0] + (params->dt * (on_133[0] * ((v135 *
-                state->theta_0_chunks_0[i0]) + (v136 * strength_63[i0])))));
+        next->theta_0_chunks_0[i0] = (state->theta_0_chunks_0[i0] + (params->dt * (on_68[0] * ((v70 *
+                state->theta_0_chunks_0[i0]) + (v71 * psi_30[i0])))));
     }
-    /* new_209: written into next->theta_0_chunks_1 */
-    /* with controllers/approximator.py:122 (BasisValue.law.<locals>.<genexpr>) */
+    /* new_144: written into next->theta_0_chunks_1 */
+    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
-        next->theta_0_chunks_1[i0] = (state->theta_0_chunks_1[i0] + (params->dt * (on_133[0] * ((v135 *
-                state->theta_0_chunks_1[i0]) + (v136 * strength_68[i0])))));
+        next->theta_0_chunks_1[i0] = (state->theta_0_chunks_1[i0] + (params->dt * (on_68[0] * ((v70 *
+                state->theta_0_chunks_1[i0]) + (v71 * psi_31[i0])))));
     }
-    /* new_212: written into next->theta_0_chunks_2 */
-    /* with controllers/approximator.py:122 (BasisValue.law.<locals>.<genexpr>) */
+    /* new_147: written into next->theta_0_chunks_2 */
+    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
-        next->theta_0_chunks_2[i0] = (state->theta_0_chunks_2[i0] + (params->dt * (on_133[0] * ((v135 *
-                state->theta_0_chunks_2[i0]) + (v136 * strength_73[i0])))));
+        next->theta_0_chunks_2[i0] = (state->theta_0_chunks_2[i0] + (params->dt * (on_68[0] * ((v70 *
+                state->theta_0_chunks_2[i0]) + (v71 * psi_32[i0])))));
     }
-    /* new_215: written into next->theta_0_chunks_3 */
-    /* with controllers/approximator.py:122 (BasisValue.law.<locals>.<genexpr>) */
+    /* new_150: written into next->theta_0_chunks_3 */
+    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
-        next->theta_0_chunks_3[i0] = (state->theta_0_chunks_3[i0] + (params->dt * (on_133[0] * ((v135 *
-                state->theta_0_chunks_3[i0]) + (v136 * strength_78[i0])))));
+        next->theta_0_chunks_3[i0] = (state->theta_0_chunks_3[i0] + (params->dt * (on_68[0] * ((v70 *
+                state->theta_0_chunks_3[i0]) + (v71 * psi_33[i0])))));
     }
-    /* new_218: written into next->theta_0_chunks_4 */
-    /* with controllers/approximator.py:122 (BasisValue.law.<locals>.<genexpr>) */
+    /* new_153: written into next->theta_0_chunks_4 */
+    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
-        next->theta_0_chunks_4[i0] = (state->theta_0_chunks_4[i0] + (params->dt * (on_133[0] * ((v135 *
-                state->theta_0_chunks_4[i0]) + (v136 * strength_83[i0])))));
+        next->theta_0_chunks_4[i0] = (state->theta_0_chunks_4[i0] + (params->dt * (on_68[0] * ((v70 *
+                state->theta_0_chunks_4[i0]) + (v71 * psi_34[i0])))));
     }
-    /* new_221: written into next->theta_0_chunks_5 */
-    /* with controllers/approximator.py:122 (BasisValue.law.<locals>.<genexpr>) */
+    /* new_156: written into next->theta_0_chunks_5 */
+    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
-        next->theta_0_chunks_5[i0] = (state->theta_0_chunks_5[i0] + (params->dt * (on_133[0] * ((v135 *
-                state->theta_0_chunks_5[i0]) + (v136 * strength_88[i0])))));
+        next->theta_0_chunks_5[i0] = (state->theta_0_chunks_5[i0] + (params->dt * (on_68[0] * ((v70 *
+                state->theta_0_chunks_5[i0]) + (v71 * psi_35[i0])))));
     }
-    /* new_224: written into next->theta_0_chunks_6 */
-    /* with controllers/approximator.py:122 (BasisValue.law.<locals>.<genexpr>) */
+    /* new_159: written into next->theta_0_chunks_6 */
+    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
-        next->theta_0_chunks_6[i0] = (state->theta_0_chunks_6[i0] + (params->dt * (on_133[0] * ((v135 *
-                state->theta_0_chunks_6[i0]) + (v136 * strength_93[i0])))));
+        next->theta_0_chunks_6[i0] = (state->theta_0_chunks_6[i0] + (params->dt * (on_68[0] * ((v70 *
+                state->theta_0_chunks_6[i0]) + (v71 * psi_36[i0])))));
     }
-    /* new_227: written into next->theta_0_chunks_7 */
-    /* with controllers/approximator.py:122 (BasisValue.law.<locals>.<genexpr>) */
+    /* new_162: written into next->theta_0_chunks_7 */
+    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
-        next->theta_0_chunks_7[i0] = (state->theta_0_chunks_7[i0] + (params->dt * (on_133[0] * ((v135 *
-                state->theta_0_chunks_7[i0]) + (v136 * strength_98[i0])))));
+        next->theta_0_chunks_7[i0] = (state->theta_0_chunks_7[i0] + (params->dt * (on_68[0] * ((v70 *
+                state->theta_0_chunks_7[i0]) + (v71 * psi_37[i0])))));
     }
-    /* new_230: written into next->theta_0_chunks_8 */
-    /* with controllers/approximator.py:122 (BasisValue.law.<locals>.<genexpr>) */
+    /* new_165: written into next->theta_0_chunks_8 */
+    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
-        next->theta_0_chunks_8[i0] = (state->theta_0_chunks_8[i0] + (params->dt * (on_133[0] * ((v135 *
-                state->theta_0_chunks_8[i0]) + (v136 * strength_103[i0])))));
+        next->theta_0_chunks_8[i0] = (state->theta_0_chunks_8[i0] + (params->dt * (on_68[0] * ((v70 *
+                state->theta_0_chunks_8[i0]) + (v71 * psi_38[i0])))));
     }
-    /* new_233: written into next->theta_1_chunks_0 */
-    /* with controllers/approximator.py:122 (BasisValue.law.<locals>.<genexpr>) */
+    /* new_168: written into next->theta_1_chunks_0 */
+    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
-        next->theta_1_chunks_0[i0] = (state->theta_1_chunks_0[i0] + (params->dt * (on_133[1] * ((v174 *
-                state->theta_1_chunks_0[i0]) + (v175 * strength_28[i0])))));
+        next->theta_1_chunks_0[i0] = (state->theta_1_chunks_0[i0] + (params->dt * (on_68[1] * ((v109 *
+                state->theta_1_chunks_0[i0]) + (v110 * psi_15[i0])))));
     }
-    /* new_236: written into next->theta_1_chunks_1 */
-    /* with controllers/approximator.py:122 (BasisValue.law.<locals>.<genexpr>) */
+    /* new_171: written into next->theta_1_chunks_1 */
+    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
-        next->theta_1_chunks_1[i0] = (state->theta_1_chunks_1[i0] + (params->dt * (on_133[1] * ((v174 *
-                state->theta_1_chunks_1[i0]) + (v175 * strength_32[i0])))));
+        next->theta_1_chunks_1[i0] = (state->theta_1_chunks_1[i0] + (params->dt * (on_68[1] * ((v109 *
+                state->theta_1_chunks_1[i0]) + (v110 * psi_16[i0])))));
     }
-    /* new_239: written into next->theta_1_chunks_2 */
-    /* with controllers/approximator.py:122 (BasisValue.law.<locals>.<genexpr>) */
+    /* new_174: written into next->theta_1_chunks_2 */
+    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
-        next->theta_1_chunks_2[i0] = (state->theta_1_chunks_2[i0] + (params->dt * (on_133[1] * ((v174 *
-                state->theta_1_chunks_2[i0]) + (v175 * strength_36[i0])))));
+        next->theta_1_chunks_2[i0] = (state->theta_1_chunks_2[i0] + (params->dt * (on_68[1] * ((v109 *
+                state->theta_1_chunks_2[i0]) + (v110 * psi_17[i0])))));
     }
-    fa_real new_240 = (params->dt * v200);  /* 428 mul */
-    fa_real new_241 = (state->zeta + new_240);  /* 429 add */
+    fa_real new_175 = (params->dt * v135);  /* 201 mul */
+    fa_real new_176 = (state->zeta + new_175);  /* 202 add */
     /* simulation/divergence.py:92 (_within) */
-    uint8_t v242 = (isfinite(state->zeta) != 0);  /* 431 is_finite */
-    fa_real v243 = FA_M(fabs)(state->zeta);  /* 432 abs */
-    uint8_t v244 = (v243 <= params->limits_zeta);  /* 433 le */
-    uint8_t v245 = (v242 & v244);  /* 434 and */
+    uint8_t v177 = (isfinite(state->zeta) != 0);  /* 204 is_finite */
+    fa_real v178 = FA_M(fabs)(state->zeta);  /* 205 abs */
+    uint8_t v179 = (v178 <= params->limits_zeta);  /* 206 le */
+    uint8_t v180 = (v177 & v179);  /* 207 and */
     /* simulation/divergence.py:126 (_first) */
-    uint8_t bad_246 = (!v245);  /* 435 not */
+    uint8_t bad_181 = (!v180);  /* 208 not */
     /* simulation/divergence.py:127 (_first) */
-    int64_t j_247 = 0;  /* 436 argmax */
-    uint8_t best248 = bad_246;
-    int64_t at249 = 0;
-    if (bad_246 > best248) { best248 = bad_246; at249 = 0; }
-    j_247 = at249;
+    int64_t j_182 = 0;  /* 209 argmax */
+    uint8_t best183 = bad_181;
+    int64_t at184 = 0;
+    if (bad_181 > best183) { best183 = bad_181; at184 = 0; }
+    j_182 = at184;
     /* simulation/divergence.py:128 (_first) */
     /* simulation/divergence.py:129 (_first) */
-    uint8_t verdict_253 = 0;  /* 442 reduce_or */
-    verdict_253 = (verdict_253 | bad_246);
+    uint8_t verdict_188 = 0;  /* 215 reduce_or */
+    verdict_188 = (verdict_188 | bad_181);
     /* simulation/divergence.py:157 (first_of.<locals>.<genexpr>) */
-    int64_t v254 = (verdict_253 ? 3 : 0);  /* 443.0 select_n */
-    int64_t v255 = 0;  /* 444.0 select_n */
-    int64_t v256 = (verdict_253 ? j_247 : 0);  /* 445.0 select_n */
-    fa_real v257 = (verdict_253 ? state->zeta : FA_C(NAN));  /* 446.0 select_n */
-    uint8_t v258 = 1;  /* 447.0 select_n */
+    int64_t v189 = (verdict_188 ? 3 : 0);  /* 216.0 select_n */
+    int64_t v190 = 0;  /* 217.0 select_n */
+    int64_t v191 = (verdict_188 ? j_182 : 0);  /* 218.0 select_n */
+    fa_real v192 = (verdict_188 ? state->zeta : FA_C(NAN));  /* 219.0 select_n */
+    uint8_t v193 = 1;  /* 220.0 select_n */
     /* simulation/divergence.py:126 (_first) */
-    uint8_t bad_264[2];  /* 453 not */
+    uint8_t bad_199[2];  /* 226 not */
     /* with simulation/divergence.py:92 (_within) */
     for (int i0 = 0; i0 < 2; ++i0) {
-        bad_264[i0] = ((uint8_t)(!((uint8_t)(((uint8_t)(isfinite(v127[i0]) != 0)) & ((uint8_t)(FA_M(fabs)(v127[i0]) <=
+        bad_199[i0] = ((uint8_t)(!((uint8_t)(((uint8_t)(isfinite(v62[i0]) != 0)) & ((uint8_t)(FA_M(fabs)(v62[i0]) <=
                 params->limits_control))))));
     }
     /* simulation/divergence.py:127 (_first) */
-    int64_t j_265 = 0;  /* 454 argmax */
-    uint8_t best266 = bad_264[0];
-    int64_t at267 = 0;
+    int64_t j_200 = 0;  /* 227 argmax */
+    uint8_t best201 = bad_199[0];
+    int64_t at202 = 0;
     for (int i0 = 0; i0 < 2; ++i0) {
-        if (bad_264[i0] > best266) { best266 = bad_264[i0]; at267 = i0; }
+        if (bad_199[i0] > best201) { best201 = bad_199[i0]; at202 = i0; }
     }
-    j_265 = at267;
+    j_200 = at202;
     /* simulation/divergence.py:128 (_first) */
-    uint8_t failed_268 = (j_265 < 0);  /* 455 lt */
-    int64_t failed_269 = (j_265 + 2);  /* 456 add */
-    int64_t failed_270 = (failed_268 ? failed_269 : j_265);  /* 457 select_n */
-    int64_t s271 = failed_270 < 0 ? 0 : failed_270 > 1 ? 1 : (int64_t)failed_270;
+    uint8_t failed_203 = (j_200 < 0);  /* 228 lt */
+    int64_t failed_204 = (j_200 + 2);  /* 229 add */
+    int64_t failed_205 = (failed_203 ? failed_204 : j_200);  /* 230 select_n */
+    int64_t s206 = failed_205 < 0 ? 0 : failed_205 > 1 ? 1 : (int64_t)failed_205;
     /* simulation/divergence.py:129 (_first) */
-    uint8_t verdict_272 = 0;  /* 460 reduce_or */
+    uint8_t verdict_207 = 0;  /* 233 reduce_or */
     for (int i0 = 0; i0 < 2; ++i0) {
-        verdict_272 = (verdict_272 | bad_264[i0]);
+        verdict_207 = (verdict_207 | bad_199[i0]);
     }
     /* simulation/divergence.py:157 (first_of.<locals>.<genexpr>) */
-    int64_t v273 = (verdict_272 ? 2 : v254);  /* 461.0 select_n */
-    int64_t v274 = (verdict_272 ? 0 : v255);  /* 462.0 select_n */
-    int64_t v275 = (verdict_272 ? j_265 : v256);  /* 463.0 select_n */
-    fa_real v276 = (verdict_272 ? v127[s271] : v257);  /* 464.0 select_n */
-    uint8_t v277 = (verdict_272 ? 0 : v258);  /* 465.0 select_n */
+    int64_t v208 = (verdict_207 ? 2 : v189);  /* 234.0 select_n */
+    int64_t v209 = (verdict_207 ? 0 : v190);  /* 235.0 select_n */
+    int64_t v210 = (verdict_207 ? j_200 : v191);  /* 236.0 select_n */
+    fa_real v211 = (verdict_207 ? v62[s206] : v192);  /* 237.0 select_n */
+    uint8_t v212 = (verdict_207 ? 0 : v193);  /* 238.0 select_n */
     /* simulation/divergence.py:126 (_first) */
-    uint8_t bad_283[4];  /* 471 not */
+    uint8_t bad_218[4];  /* 244 not */
     /* with simulation/divergence.py:92 (_within) */
     for (int i0 = 0; i0 < 4; ++i0) {
-        bad_283[i0] = ((uint8_t)(!((uint8_t)(((uint8_t)(isfinite(inp[i0]) != 0)) & ((uint8_t)(FA_M(fabs)(inp[i0]) <=
+        bad_218[i0] = ((uint8_t)(!((uint8_t)(((uint8_t)(isfinite(inp[i0]) != 0)) & ((uint8_t)(FA_M(fabs)(inp[i0]) <=
                 params->limits_state))))));
     }
     /* simulation/divergence.py:127 (_first) */
-    int64_t j_284 = 0;  /* 472 argmax */
-    uint8_t best285 = bad_283[0];
-    int64_t at286 = 0;
+    int64_t j_219 = 0;  /* 245 argmax */
+    uint8_t best220 = bad_218[0];
+    int64_t at221 = 0;
     for (int i0 = 0; i0 < 4; ++i0) {
-        if (bad_283[i0] > best285) { best285 = bad_283[i0]; at286 = i0; }
+        if (bad_218[i0] > best220) { best220 = bad_218[i0]; at221 = i0; }
     }
-    j_284 = at286;
+    j_219 = at221;
     /* simulation/divergence.py:128 (_first) */
-    uint8_t failed_287 = (j_284 < 0);  /* 473 lt */
-    int64_t failed_288 = (j_284 + 4);  /* 474 add */
-    int64_t failed_289 = (failed_287 ? failed_288 : j_284);  /* 475 select_n */
-    int64_t s290 = failed_289 < 0 ? 0 : failed_289 > 3 ? 3 : (int64_t)failed_289;
+    uint8_t failed_222 = (j_219 < 0);  /* 246 lt */
+    int64_t failed_223 = (j_219 + 4);  /* 247 add */
+    int64_t failed_224 = (failed_222 ? failed_223 : j_219);  /* 248 select_n */
+    int64_t s225 = failed_224 < 0 ? 0 : failed_224 > 3 ? 3 : (int64_t)failed_224;
     /* simulation/divergence.py:129 (_first) */
-    uint8_t verdict_291 = 0;  /* 478 reduce_or */
+    uint8_t verdict_226 = 0;  /* 251 reduce_or */
     for (int i0 = 0; i0 < 4; ++i0) {
-        verdict_291 = (verdict_291 | bad_283[i0]);
+        verdict_226 = (verdict_226 | bad_218[i0]);
     }
     /* simulation/divergence.py:157 (first_of.<locals>.<genexpr>) */
-    int64_t v292 = (verdict_291 ? 1 : v273);  /* 479.0 select_n */
-    int64_t v293 = (verdict_291 ? 0 : v274);  /* 480.0 select_n */
-    int64_t v294 = (verdict_291 ? j_284 : v275);  /* 481.0 select_n */
-    fa_real v295 = (verdict_291 ? inp[s290] : v276);  /* 482.0 select_n */
-    uint8_t v296 = (verdict_291 ? 0 : v277);  /* 483.0 select_n */
+    int64_t v227 = (verdict_226 ? 1 : v208);  /* 252.0 select_n */
+    int64_t v228 = (verdict_226 ? 0 : v209);  /* 253.0 select_n */
+    int64_t v229 = (verdict_226 ? j_219 : v210);  /* 254.0 select_n */
+    fa_real v230 = (verdict_226 ? inp[s225] : v211);  /* 255.0 select_n */
+    uint8_t v231 = (verdict_226 ? 0 : v212);  /* 256.0 select_n */
     /* simulation/divergence.py:99 (_leaves_finite) */
-    uint8_t v297 = 1;  /* 487 reduce_and (of is_finite of the concatenation, part by part) */
+    uint8_t v232 = 1;  /* 260 reduce_and (of is_finite of the concatenation, part by part) */
     for (int i0 = 0; i0 < 2; ++i0) {
-        v297 = (v297 & ((uint8_t)(isfinite(next->k0[i0]) != 0)));
+        v232 = (v232 & ((uint8_t)(isfinite(next->k0[i0]) != 0)));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v297 = (v297 & ((uint8_t)(isfinite(next->theta_0_chunks_0[i0]) != 0)));
+        v232 = (v232 & ((uint8_t)(isfinite(next->theta_0_chunks_0[i0]) != 0)));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v297 = (v297 & ((uint8_t)(isfinite(next->theta_0_chunks_1[i0]) != 0)));
+        v232 = (v232 & ((uint8_t)(isfinite(next->theta_0_chunks_1[i0]) != 0)));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v297 = (v297 & ((uint8_t)(isfinite(next->theta_0_chunks_2[i0]) != 0)));
+        v232 = (v232 & ((uint8_t)(isfinite(next->theta_0_chunks_2[i0]) != 0)));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v297 = (v297 & ((uint8_t)(isfinite(next->theta_0_chunks_3[i0]) != 0)));
+        v232 = (v232 & ((uint8_t)(isfinite(next->theta_0_chunks_3[i0]) != 0)));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v297 = (v297 & ((uint8_t)(isfinite(next->theta_0_chunks_4[i0]) != 0)));
+        v232 = (v232 & ((uint8_t)(isfinite(next->theta_0_chunks_4[i0]) != 0)));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v297 = (v297 & ((uint8_t)(isfinite(next->theta_0_chunks_5[i0]) != 0)));
+        v232 = (v232 & ((uint8_t)(isfinite(next->theta_0_chunks_5[i0]) != 0)));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v297 = (v297 & ((uint8_t)(isfinite(next->theta_0_chunks_6[i0]) != 0)));
+        v232 = (v232 & ((uint8_t)(isfinite(next->theta_0_chunks_6[i0]) != 0)));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v297 = (v297 & ((uint8_t)(isfinite(next->theta_0_chunks_7[i0]) != 0)));
+        v232 = (v232 & ((uint8_t)(isfinite(next->theta_0_chunks_7[i0]) != 0)));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v297 = (v297 & ((uint8_t)(isfinite(next->theta_0_chunks_8[i0]) != 0)));
+        v232 = (v232 & ((uint8_t)(isfinite(next->theta_0_chunks_8[i0]) != 0)));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v297 = (v297 & ((uint8_t)(isfinite(next->theta_1_chunks_0[i0]) != 0)));
+        v232 = (v232 & ((uint8_t)(isfinite(next->theta_1_chunks_0[i0]) != 0)));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v297 = (v297 & ((uint8_t)(isfinite(next->theta_1_chunks_1[i0]) != 0)));
+        v232 = (v232 & ((uint8_t)(isfinite(next->theta_1_chunks_1[i0]) != 0)));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v297 = (v297 & ((uint8_t)(isfinite(next->theta_1_chunks_2[i0]) != 0)));
+        v232 = (v232 & ((uint8_t)(isfinite(next->theta_1_chunks_2[i0]) != 0)));
     }
-    uint8_t v311 = (isfinite(new_241) != 0);  /* 487 reduce_and (of is_finite of the concatenation, part by part) */
-    v297 = (v297 & v311);
+    uint8_t v246 = (isfinite(new_176) != 0);  /* 260 reduce_and (of is_finite of the concatenation, part by part) */
+    v232 = (v232 & v246);
     /* simulation/divergence.py:157 (first_of.<locals>.<genexpr>) */
-    int64_t v312 = (v297 ? 0 : 4);  /* 488.0 select_n */
-    int64_t v313 = 0;  /* 489.0 select_n */
-    fa_real v314 = FA_C(NAN);  /* 491.0 select_n */
-    uint8_t v315 = 1;  /* 492.0 select_n */
+    int64_t v247 = (v232 ? 0 : 4);  /* 261.0 select_n */
+    int64_t v248 = 0;  /* 262.0 select_n */
+    fa_real v249 = FA_C(NAN);  /* 264.0 select_n */
+    uint8_t v250 = 1;  /* 265.0 select_n */
     /* simulation/divergence.py:74 (Verdict.ok) */
-    uint8_t v316 = (v292 == 0);  /* 498 eq */
+    uint8_t v251 = (v227 == 0);  /* 271 eq */
     /* simulation/divergence.py:156 (first_of) */
-    uint8_t use_first_317 = (!v316);  /* 499 not */
+    uint8_t use_first_252 = (!v251);  /* 272 not */
     /* simulation/divergence.py:157 (first_of.<locals>.<genexpr>) */
-    int64_t v318 = (use_first_317 ? v292 : v312);  /* 500.0 select_n */
-    int64_t v319 = (use_first_317 ? v293 : v313);  /* 501.0 select_n */
-    int64_t v320 = (use_first_317 ? v294 : v313);  /* 502.1 select_n */
-    fa_real v321 = (use_first_317 ? v295 : v314);  /* 503.0 select_n */
-    uint8_t v322 = (use_first_317 ? v296 : v315);  /* 504.0 select_n */
+    int64_t v253 = (use_first_252 ? v227 : v247);  /* 273.0 select_n */
+    int64_t v254 = (use_first_252 ? v228 : v248);  /* 274.0 select_n */
+    int64_t v255 = (use_first_252 ? v229 : v248);  /* 275.1 select_n */
+    fa_real v256 = (use_first_252 ? v230 : v249);  /* 276.0 select_n */
+    uint8_t v257 = (use_first_252 ? v231 : v250);  /* 277.0 select_n */
     /* online/law.py:134 (law_function.<locals>.law.<locals>.<listcomp>) */
-    fa_real flat_323 = ((fa_real)v318);  /* 505 convert_element_type */
-    fa_real flat_324 = ((fa_real)v319);  /* 506 convert_element_type */
-    fa_real flat_325 = ((fa_real)v320);  /* 507 convert_element_type */
-    fa_real flat_326 = ((fa_real)v322);  /* 508 convert_element_type */
+    fa_real flat_258 = ((fa_real)v253);  /* 278 convert_element_type */
+    fa_real flat_259 = ((fa_real)v254);  /* 279 convert_element_type */
+    fa_real flat_260 = ((fa_real)v255);  /* 280 convert_element_type */
+    fa_real flat_261 = ((fa_real)v257);  /* 281 convert_element_type */
     /* online/law.py:134 (law_function.<locals>.law) */
-    fa_real flat_327[5];  /* 509 stack */
-    flat_327[0] = flat_323;
-    flat_327[1] = flat_324;
-    flat_327[2] = flat_325;
-    flat_327[3] = v321;
-    flat_327[4] = flat_326;
+    fa_real flat_262[5];  /* 282 stack */
+    flat_262[0] = flat_258;
+    flat_262[1] = flat_259;
+    flat_262[2] = flat_260;
+    flat_262[3] = v256;
+    flat_262[4] = flat_261;
     /* online/law.py:135 (law_function.<locals>.law) */
-    /* v328: written into out */
+    /* v263: written into out */
     for (int i0 = 0; i0 < 2; ++i0) {
-        out[i0] = v127[i0];
+        out[i0] = v62[i0];
     }
     for (int i0 = 0; i0 < 5; ++i0) {
-        out[i0 + 2] = flat_327[i0];
+        out[i0 + 2] = flat_262[i0];
     }
     /* the results */
-    next->zeta = new_241;
+    next->zeta = new_176;
 }
 
 /* The desired state xd(t): the reference and its derivatives (fuzzadapt.reference.desired_at), in double. */

@@ -31,15 +31,15 @@ typedef double fa_time;  /* the time (s) and the reference: double in every buil
 /* The worst-case stack of a step (bytes): its calls' frames, gcc -O2 -fstack-usage on x86-64 (within 10 %,
    tests/test_export_board.py); libm's functions (sin, exp, ...) add their own few hundred bytes. */
 #ifdef FA_REAL_FLOAT
-#define FA_ROBOT_DEADZONE_STACK_BYTES 4034
+#define FA_ROBOT_DEADZONE_STACK_BYTES 3698
 #else
-#define FA_ROBOT_DEADZONE_STACK_BYTES 7662
+#define FA_ROBOT_DEADZONE_STACK_BYTES 7070
 #endif
 #define FA_ROBOT_DEADZONE_STATE_BLOB_BYTES 2636u  /* fa_robot_deadzone_state_save's blob: header, the state as
         doubles, CRC-32 */
 #define FA_ROBOT_DEADZONE_BLOB_MAGIC 0x54534146u  /* "FAST" */
 #define FA_ROBOT_DEADZONE_BLOB_VERSION 1u
-#define FA_ROBOT_DEADZONE_STRUCTURE_HASH 0xBF691D31u  /* of the state's layout and the law's structure */
+#define FA_ROBOT_DEADZONE_STRUCTURE_HASH 0xBAAAD620u  /* of the state's layout and the law's structure */
 #define FA_ROBOT_DEADZONE_PARAMS_READY 0xA7263971u  /* params.ready once fa_robot_deadzone_params_update accepted them
         */
 

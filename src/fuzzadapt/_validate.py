@@ -12,7 +12,8 @@ import jax.numpy as jnp
 
 from .errors import ConfigError
 
-__all__ = ["as_vector", "require", "vector", "scalar", "number", "int_tuple", "size_of", "inferred_size", "default"]
+__all__ = ["as_vector", "require", "vector", "scalar", "number", "int_tuple", "size_of", "inferred_size", "default",
+           "optional_bound"]
 
 
 def as_vector(name, value, size=None):
@@ -115,3 +116,10 @@ def default(make):
     def convert(value, *, name, owner):
         return make(owner) if value is None else value
     return convert
+
+
+def optional_bound(value):
+    """A projection bound as a parameter object holds it: ``None`` where ``value`` is inf (off: the
+    structure), else the float as a scalar leaf (so that a traced law reads it as a parameter)."""
+    value = float(value)
+    return None if value == math.inf else jnp.asarray(value)

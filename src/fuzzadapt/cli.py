@@ -5,6 +5,7 @@ Exit codes: 0 success; 1 a simulation diverged (reported, outputs still written)
 """
 
 import functools
+import os
 import sys
 from pathlib import Path
 
@@ -276,20 +277,25 @@ def tune(spec, out, trials, method, workers, batch, dask, storage, quick, force,
               help="Also fill the region design-<name> of this Markdown file (e.g. docs/design.md).")
 @click.option("--compare", multiple=True, metavar="SCENARIO",
               help="A hand-tuned configuration (shipped name or file) validated alongside (repeatable).")
+@click.option("--directions", multiple=True, metavar="SIGNS",
+              help="Design for this sign pattern of D only: +1 or -1 (every channel), or one sign per channel, "
+                   "+1,-1 (repeatable). Default: every pattern the controller can represent, whatever the file's "
+                   "[plant] direction.")
 @click.option("--workers", type=int, default=2, show_default=True, help="Processes of the campaign engine.")
 @click.option("--batch", type=int, default=None, help="vmap B runs of one structure at a time instead.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the draws and of CMA-ES.")
 @click.option("--quick", is_flag=True, help="A few short runs and one generation: a first look (and the tests).")
 @click.option("--force", is_flag=True, help="Replace an earlier designed.toml / design.md in --out.")
 @_bad_input
-def design(plant, dt, budget, out, docs, compare, workers, batch, seed, quick, force):
+def design(plant, dt, budget, out, docs, compare, directions, workers, batch, seed, quick, force):
     """Design controller 1 for PLANT (a scenario file; [controller] may be left out): check, ranges,
     preset, CMA-ES tuning within the budget, validation on held-out draws (docs/design.md). Exit 1
     when the plant fails the check or no candidate passes validation."""
     from .design.command import design_command
 
     _exit(design_command(plant, dt=dt, budget=budget, out=out, docs=docs, workers=workers, batch=batch,
-                         compare=compare, force=force, quick=quick, seed=seed, echo=click.echo))
+                         compare=compare, directions=directions, force=force, quick=quick, seed=seed,
+                         echo=click.echo))
 
 
 @cli.command()
@@ -387,8 +393,21 @@ def measurement_cmd(out, docs, quick, workers, force):
     measurement_command(out, docs=docs, quick=quick, workers=workers, force=force, echo=click.echo)
 
 
+def use_jax_cache(environ=os.environ):
+    """JAX's persistent compilation cache for the command and the worker processes it starts (issue
+    32): ``$JAX_COMPILATION_CACHE_DIR`` where set, else ``~/.cache/fuzzadapt/jax``, so that a second
+    ``fuzzadapt run`` of a structure loads its loop instead of compiling it; off with
+    ``FUZZADAPT_JAX_CACHE=0``. Set in the environment before JAX is imported (every command imports
+    it lazily), which is where JAX and the workers read it."""
+    if environ.get("FUZZADAPT_JAX_CACHE", "1") == "0":
+        return None
+    return environ.setdefault("JAX_COMPILATION_CACHE_DIR", str(Path.home() / ".cache" / "fuzzadapt" / "jax"))
+
+
 def main(argv=None):
-    """Entry point: click's usage errors become one line on stderr with exit code 2."""
+    """Entry point: click's usage errors become one line on stderr with exit code 2. JAX's persistent
+    compilation cache is on (:func:`use_jax_cache`)."""
+    use_jax_cache()
     try:
         cli.main(args=argv, prog_name="fuzzadapt", standalone_mode=False)
     except click.exceptions.Abort:

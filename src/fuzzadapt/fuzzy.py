@@ -18,12 +18,20 @@ Chunked parameter vectors: a vector over the rules (theta_i, W_i) can be held as
 :class:`RuleVector`, equal chunks of at most :data:`RULE_CHUNK` entries along the rule grid
 (:meth:`GridBasis.chunking`), with :meth:`GridBasis.strengths_by_chunk` giving psi in the same
 pieces. This is for speed in a compiled loop on XLA's CPU backend, see :data:`RULE_CHUNK`.
+
+One rule system's evaluation: :meth:`GridBasis.evaluate` (psi in the chunks of the parameters and,
+for a vector held whole, the firing rules) runs as one ``jax.jit`` call named ``rules_<size>``
+(:data:`RULES_PREFIX`). XLA inlines the call, so a simulation computes what it computes without
+it; the call marks where the rule system is in a traced law, and the C export writes it as a C
+function of its own, one per distinct structure (docs/export.md).
 """
 
+import functools
 import itertools
 import math
 
 from . import _jax  # noqa: F401  (float64)
+import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -32,7 +40,7 @@ from ._validate import require, vector
 from .errors import ConfigError, limit
 
 __all__ = ["trimf", "trapmf", "uniform_partition", "partition_from_shapes", "GridBasis", "RuleVector",
-           "RULE_CHUNK"]
+           "RULE_CHUNK", "RULES_PREFIX"]
 
 #: Largest chunk of a :class:`RuleVector`, in float64 entries (512 bytes). XLA's CPU runtime runs
 #: the kernels of a loop body one after the other, at a few tens of ns each, when no buffer they
@@ -42,6 +50,10 @@ __all__ = ["trimf", "trapmf", "uniform_partition", "partition_from_shapes", "Gri
 #: 243 + 81 rules, RK4 robot) takes ~1.5 us with theta in chunks of 27 against ~3.8 us with
 #: vectors of 243 and 81.
 RULE_CHUNK = 64
+
+#: The name of the jit call of one rule system's evaluation (:meth:`GridBasis.evaluate`) is this
+#: prefix and the number of rules: ``rules_243``.
+RULES_PREFIX = "rules_"
 
 
 def _safe_div(num, den):
@@ -302,6 +314,32 @@ class GridBasis:
         """``strengths / sum(strengths)`` computed literally (for checks)."""
         s = self.strengths(z)
         return s / jnp.sum(s)
+
+    # --- one rule system's evaluation -------------------------------------------------------
+
+    def evaluate(self, z, limit=RULE_CHUNK):
+        """``(pieces, firing)`` at ``z``: ``pieces`` psi in the chunks of :meth:`chunking`
+        (:meth:`strengths_by_chunk`); for a vector held whole (one chunk) ``pieces`` is ``(psi,)``
+        and ``firing`` :meth:`firing`'s ``(indices, weights)``, else None.
+
+        Computed in one ``jax.jit`` call named ``rules_<size>`` (:data:`RULES_PREFIX`), which XLA
+        inlines (the values are those of the same expressions without it) and the C export writes
+        as a function of its own."""
+        psi, firing = _rule_system(self.size)(self, z, limit)  # (the C names its results psi_<n>)
+        return psi, firing
+
+
+@functools.cache
+def _rule_system(size):
+    """:meth:`GridBasis.evaluate`'s body for a basis of ``size`` rules, jitted and named
+    ``rules_<size>`` (its call's ``name`` in a jaxpr); the basis' ``sets`` and ``limit`` are static."""
+    def evaluation(basis, z, limit):
+        if basis.chunking(limit)[1] == 1:
+            return (basis(z),), basis.firing(z)
+        return basis.strengths_by_chunk(z, limit), None
+
+    evaluation.__name__ = evaluation.__qualname__ = f"{RULES_PREFIX}{size}"
+    return jax.jit(evaluation, static_argnums=2)
 
 
 @pytree_dataclass

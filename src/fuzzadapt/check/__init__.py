@@ -77,7 +77,7 @@ Verdicts: ``PASS``, ``FAIL``, ``N/A`` (does not apply; never a failure), ``WARN`
 
 The modules, by job: :mod:`.results` (the result, the verdicts, text and JSON), :mod:`.domain`
 (the fuzzy domain and its samples), :mod:`.assumptions` (the checks of the plant, the actuator,
-the reference and the delays), :mod:`.coverage`, :mod:`.sampling`, :mod:`.estimation`, :mod:`.nussbaum_range` (N's
+the reference and the delays), :mod:`.coverage`, :mod:`.commands` (the run's commands against u_max), :mod:`.sampling`, :mod:`.estimation`, :mod:`.nussbaum_range` (N's
 signs on the zeta interval), :mod:`.command` (all checks
 of a loop or a scenario, and the command).
 """
@@ -85,6 +85,7 @@ of a loop or a scenario, and the command).
 from .assumptions import (DERIVATIVE_TOL, SLOPE_RTOL, check_decomposition, check_delays_assumption, check_equal_slopes,
                           check_highest_derivative, check_lemma1, check_reference)
 from .command import DEFAULT_RUN_SECONDS, DEFAULT_SAMPLES, MAX_SAMPLES, check_command, check_loop, check_scenario
+from .commands import LIMIT_SHARE, check_commands
 from .coverage import check_coverage
 from .estimation import MAX_RATE_DT, check_estimator, estimator_warning
 from .domain import DEFAULT_BOX, sample_states, state_domain
@@ -95,6 +96,7 @@ from .sampling import MIN_SAMPLES, MIN_SAMPLES_PER_PERIOD, check_sampling, sampl
 __all__ = ["CheckResult", "check_loop", "check_scenario", "check_command", "format_text", "to_json", "summary",
            "failures", "state_domain", "sample_states", "check_reference", "check_decomposition", "check_lemma1",
            "check_highest_derivative", "check_equal_slopes", "check_delays_assumption", "check_coverage",
+           "check_commands", "LIMIT_SHARE",
            "check_sampling", "sampling_warning", "shortest_period", "PASS", "FAIL", "NA", "WARN",
            "DEFAULT_SAMPLES", "DEFAULT_RUN_SECONDS", "MAX_SAMPLES", "DERIVATIVE_TOL", "SLOPE_RTOL", "DEFAULT_BOX",
            "MIN_SAMPLES", "MIN_SAMPLES_PER_PERIOD", "check_nussbaum_range", "nussbaum_range", "nussbaum_warning",

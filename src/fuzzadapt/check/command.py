@@ -12,7 +12,8 @@ from ..errors import ConfigError
 from ..simulation.driver import steps_of
 from .assumptions import (check_decomposition, check_delays_assumption, check_direction_patterns, check_equal_slopes,
                           check_highest_derivative, check_lemma1, check_reference)
-from .coverage import check_coverage
+from .commands import check_commands
+from .coverage import check_coverage, short_run
 from .estimation import check_estimator
 from .domain import sample_states, state_domain
 from .results import failures, format_text, nums, to_json
@@ -78,6 +79,7 @@ def check_loop(loop, x0, t_final, dt, *, samples=DEFAULT_SAMPLES, run_seconds=DE
     if notes:
         domain["notes"] = notes
     ts = time_grid(0.0, t_final, dt)
+    run = short_run(loop, x0, dt, run_seconds)
     results = [
         check_reference(loop.reference, tuple(plant.relative_degrees), ts),
         check_decomposition(loop.actuator),
@@ -86,7 +88,8 @@ def check_loop(loop, x0, t_final, dt, *, samples=DEFAULT_SAMPLES, run_seconds=DE
         check_highest_derivative(plant, controller, X),
         check_equal_slopes(loop.actuator, controller),
         check_delays_assumption(loop.delay, ts),
-        check_coverage(loop, x0, dt, run_seconds),
+        check_coverage(loop, run, run_seconds, dt),
+        check_commands(loop, run, run_seconds),
         check_sampling(loop.reference, t_final, dt),
         check_nussbaum_range(controller),
     ]

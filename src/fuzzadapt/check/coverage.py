@@ -1,5 +1,6 @@
 """The ``coverage`` check: how much of a short closed-loop run each fuzzy input spent outside its
-interval (the compact sets Omega_z of eq. 34; the package docstring)."""
+interval (the compact sets Omega_z of eq. 34; the package docstring). The run (:func:`short_run`) is
+the one :mod:`.commands` judges too."""
 
 import math
 import warnings
@@ -13,7 +14,7 @@ from ..simulation.driver import default_record_dt, steps_of
 from .domain import fuzzy_systems, input_label
 from .results import NA, PASS, WARN, CheckResult, num
 
-__all__ = ["check_coverage"]
+__all__ = ["check_coverage", "short_run"]
 
 
 def _record_dt(run_seconds, dt):
@@ -27,20 +28,28 @@ def _record_dt(run_seconds, dt):
     return record_dt
 
 
-def check_coverage(loop, x0, dt, run_seconds):
-    """The fraction of a short run's samples in which each fuzzy input left its interval."""
+def short_run(loop, x0, dt, run_seconds):
+    """The check's closed-loop run of ``run_seconds`` s: a :class:`~fuzzadapt.simulation.SimulationResult`,
+    or the text of why there is none (length 0, or a scenario that cannot be simulated)."""
+    if run_seconds == 0:
+        return "not run (run length 0)"
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DelayWarning)  # the delays check reports it
+            return simulate(loop, x0, t_final=run_seconds, dt=dt, record_dt=_record_dt(run_seconds, dt), progress=False)
+    except ConfigError as exc:
+        return f"cannot simulate: {exc}"
+
+
+def check_coverage(loop, result, run_seconds, dt):
+    """The fraction of a short run's samples (``result``, :func:`short_run`) in which each fuzzy
+    input left its interval."""
     name, assumption = "coverage", "fuzzy domain (eq. 34, compact sets Omega_z)"
     systems = fuzzy_systems(loop.controller)
     if not systems:
         return CheckResult(name, assumption, NA, "the controller has no fuzzy systems", {})
-    if run_seconds == 0:
-        return CheckResult(name, assumption, NA, "not run (run length 0)", {})
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", DelayWarning)  # the delays check reports it
-            result = simulate(loop, x0, t_final=run_seconds, dt=dt, record_dt=_record_dt(run_seconds, dt), progress=False)
-    except ConfigError as exc:
-        return CheckResult(name, assumption, NA, f"cannot simulate: {exc}", {})
+    if isinstance(result, str):
+        return CheckResult(name, assumption, NA, result, {})
     sources = {"x": result.x, "S": result.S, "v": result.v}
     K = int(result.t.size)
     ev = {"run_seconds": float(run_seconds), "dt": float(dt), "records": K, "success": bool(result.success),

@@ -105,6 +105,12 @@ def _message(err, model):
         hint = did_you_mean(err["loc"][-1], keys)
         return "unknown key" + (hint or (f" (keys there: {', '.join(keys)})" if keys else ""))
     if kind == "missing":
+        if tuple(err["loc"]) == ("controller",):  # issue 34: a plant file's first run
+            from .presets import PRESETS
+
+            return ("missing table: give a [controller], or name a preset scaled to the plant "
+                    f"([controller] preset = \"robust-1khz\"; presets: {', '.join(PRESETS)}), or let "
+                    "`fuzzadapt design` make one")
         return "missing key"
     if kind == "union_tag_invalid" and isinstance(err["input"], dict):
         expected = re.findall(r"'([^']*)'", err.get("ctx", {}).get("expected_tags", ""))

@@ -85,11 +85,10 @@ class FuzzyApproximator:
         return self.basis.split(theta, limit)
 
     def evaluate(self, x, S, v, limit=RULE_CHUNK):
-        """``psi(z)`` in the form that parameters held with ``limit`` use (:class:`BasisValue`)."""
-        z = self._inputs(x, S, v)
-        if self.basis.chunking(limit)[1] == 1:
-            return BasisValue(self.basis, (self.basis(z),), firing=self.basis.firing(z))
-        return BasisValue(self.basis, self.basis.strengths_by_chunk(z, limit))
+        """``psi(z)`` in the form that parameters held with ``limit`` use (:class:`BasisValue`), in the
+        rule system's one jit call (:meth:`~fuzzadapt.fuzzy.GridBasis.evaluate`)."""
+        pieces, firing = self.basis.evaluate(self._inputs(x, S, v), limit)
+        return BasisValue(self.basis, pieces, firing=firing)
 
 
 class BasisValue:

@@ -12,8 +12,8 @@ from .. import _jax  # noqa: F401  (float64)
 import jax.numpy as jnp
 import numpy as np
 
-from .._pytree import pytree_dataclass, static
-from .._validate import as_vector, require
+from .._pytree import pytree_dataclass
+from .._validate import as_vector, optional_bound, require
 from ..errors import ConfigError
 from ..fuzzy import RuleVector
 from .search import ChannelHysteresisSearch, HysteresisSearch, NussbaumSearch, PatternHysteresisSearch
@@ -67,11 +67,12 @@ class Modifications:
       ``V_i``; :class:`~.search.PatternHysteresisSearch`, switching over the 2^p patterns).
       ``None``: the paper's Nussbaum gain (:meth:`direction_search`).
 
-    Static (the structure):
+    The bounds (each ``None`` where off, the default; on or off is the structure, the value a leaf,
+    so an exported law reads it from its parameters, issue 31):
 
-    - ``theta_bound`` (float, > 0, inf = off): parameter projection of each theta_i and W_i onto
-      the ball of that radius (Ioannou & Sun Sec. 8.5.5, the "radial" projection) after each step.
-    - ``k0_bound`` (float, > 0, inf = off; issue 17): projection of the robust gains k0_i of (41)
+    - ``theta_bound`` (scalar, > 0): parameter projection of each theta_i and W_i onto the ball of
+      that radius (Ioannou & Sun Sec. 8.5.5, the "radial" projection) after each step.
+    - ``k0_bound`` (scalar, > 0; issue 17): projection of the robust gains k0_i of (41)
       (and k2_i of (67)/(68)) onto ``[0, k0_bound]`` after each step (Ioannou & Sun Sec. 8.5.5, as
       ``theta_bound``). (41) lets k0 only grow, and in the sampled loop ``k0 |N| / width`` is a
       feedback gain per sample (the linearised multiplier of docs/robustness.md): a transient that
@@ -79,7 +80,7 @@ class Modifications:
       chattering keeps |S| above the adaptation dead-zone and k0 grows on (measured: k0 from 0 to
       42 in 8 s on the robot at 1 kHz, issue 17). The bound keeps that gain below what the sample
       rate tolerates.
-    - ``zeta_limit`` (float, > 0, inf = off): the projection of zeta, for the Nussbaum search
+    - ``zeta_limit`` (scalar, > 0): the projection of zeta, for the Nussbaum search
       (:class:`~.search.NussbaumSearch`; ``fuzzadapt check`` warns where it leaves N(zeta) one
       sign: :mod:`fuzzadapt.check.nussbaum_range`).
 
@@ -93,9 +94,9 @@ class Modifications:
     leak_zeta: jnp.ndarray
     zeta_gain: jnp.ndarray
     zeta_deadzone: jnp.ndarray
-    theta_bound: float = static(default=math.inf)
-    k0_bound: float = static(default=math.inf)
-    zeta_limit: float = static(default=math.inf)
+    theta_bound: jnp.ndarray | None = None
+    k0_bound: jnp.ndarray | None = None
+    zeta_limit: jnp.ndarray | None = None
     limit: jnp.ndarray | None = None
     search: HysteresisSearch | ChannelHysteresisSearch | PatternHysteresisSearch | None = None
 
@@ -116,7 +117,7 @@ class Modifications:
         ``direction_search = "hysteresis"`` (or ``"hysteresis-channels"``, ``"hysteresis-patterns"``)
         builds that switching search of the ``switch_*`` values; with the
         default ``"nussbaum"``, a ``switch_*`` value other than its default is refused (a setting
-        the law would not use)."""
+        the law would not use). A bound of inf is off (``None``)."""
         switches = dict(gain=switch_gain, ratio=switch_ratio, growth=switch_growth, dwell=switch_dwell,
                         floor=switch_floor, initial=switch_initial, reset=switch_reset)
         if direction_search not in SEARCH_KINDS:
@@ -156,7 +157,8 @@ class Modifications:
         require(float(zeta_deadzone) >= 0, f"`zeta_deadzone` must be >= 0, got {zeta_deadzone}")
         return cls(leak_zeta=jnp.asarray(float(leak_zeta)), zeta_gain=jnp.asarray(float(zeta_gain)),
                    zeta_deadzone=jnp.asarray(float(zeta_deadzone)),
-                   theta_bound=float(theta_bound), k0_bound=float(k0_bound), zeta_limit=float(zeta_limit),
+                   theta_bound=optional_bound(theta_bound), k0_bound=optional_bound(k0_bound),
+                   zeta_limit=optional_bound(zeta_limit),
                    limit=limit, search=search,
                    **arrays)
 
@@ -188,8 +190,8 @@ class Modifications:
                               zeta_deadzone=self.zeta_deadzone, zeta_limit=self.zeta_limit)
 
     def bound_gain(self, k):
-        """Projection of a robust gain (k0 or k2) onto ``[0, k0_bound]`` (the identity when the bound is inf)."""
-        if self.k0_bound == math.inf:
+        """Projection of a robust gain (k0 or k2) onto ``[0, k0_bound]`` (the identity when it is off)."""
+        if self.k0_bound is None:
             return k
         return jnp.clip(k, 0.0, self.k0_bound)
 
@@ -203,9 +205,9 @@ class Modifications:
         return on * (jnp.abs(v_raw) <= self.limit).astype(on.dtype)
 
     def project(self, theta):
-        """Radial projection onto ``||theta|| <= theta_bound`` (the identity when the bound is inf).
+        """Radial projection onto ``||theta|| <= theta_bound`` (the identity when it is off).
         ``theta`` a vector or a :class:`~fuzzadapt.fuzzy.RuleVector` (projected as the vector it holds)."""
-        if self.theta_bound == math.inf:
+        if self.theta_bound is None:
             return theta
         if isinstance(theta, RuleVector):
             factor = jnp.minimum(1.0, self.theta_bound / jnp.maximum(theta.norm(), 1e-300))

@@ -119,7 +119,7 @@ class NussbaumSearch:
       the direction is a transient's business; in steady operation the sampled loop leaves a
       residual S whose product with the bracket is positive on average, and this stops the slow
       drift of zeta it would cause.
-    - ``zeta_limit`` (static float, > 0, inf = off): projection of zeta onto
+    - ``zeta_limit`` (scalar, > 0, or ``None``: off, the structure; the value a leaf): projection of zeta onto
       ``|zeta| <= zeta_limit`` after each step: a bounded search. It caps the gain |N(zeta)| (N3's
       exp(zeta^2) otherwise outgrows any sample rate) at the price of the Nussbaum property beyond
       the limit: the search then only covers the gains the interval holds, so the limit must
@@ -135,7 +135,7 @@ class NussbaumSearch:
     zeta_gain: jnp.ndarray
     leak_zeta: jnp.ndarray
     zeta_deadzone: jnp.ndarray
-    zeta_limit: float = static(default=math.inf)
+    zeta_limit: jnp.ndarray | None = None
 
     def initial_state(self):
         """No entry of its own: the controller's zeta is its argument."""
@@ -156,8 +156,8 @@ class NussbaumSearch:
         return Update(rates={"zeta": self.rate(active, b, S, state["zeta"])})
 
     def limit(self, zeta):
-        """Projection onto ``|zeta| <= zeta_limit`` (the identity when the limit is inf)."""
-        if self.zeta_limit == math.inf:
+        """Projection onto ``|zeta| <= zeta_limit`` (the identity when it is off)."""
+        if self.zeta_limit is None:
             return zeta
         return jnp.clip(zeta, -self.zeta_limit, self.zeta_limit)
 
@@ -172,7 +172,7 @@ class NussbaumSearch:
         """N on the zeta intervals ``[-L, L]`` (all zeta may take) and ``[zeta(0), L]`` (where it
         goes while the robust terms dominate (39), (64): ``k0_i |S_i| + k1_i S_i^2 >= 0``, so zeta
         only rises), ``L`` the smaller of ``zeta_limit`` and the divergence bound."""
-        cap = min(float(self.zeta_limit), float(self.health_bounds()["zeta"]))
+        cap = min(math.inf if self.zeta_limit is None else float(self.zeta_limit), float(self.health_bounds()["zeta"]))
         zeta0 = float(np.asarray(state["zeta"]))
         return GainSigns(function=self.function, intervals=(((-cap, cap), "allowed"),
                                                             ((min(zeta0, cap), cap),

@@ -12,9 +12,10 @@ The design is the existing layers in a row (docs/design.md):
    left is widened to hold them;
 4. **tuning** (:mod:`fuzzadapt.tune.cma` on the campaign engine): gamma1, k1, lambda, the robust
    width and gamma0 (those the file does not fix) by CMA-ES within the budget, over the control
-   directions (unless the file's own ``[plant]`` writes ``direction``: D = +-I, or every sign
-   pattern of D where the search has a sign per channel, :func:`~.inputs.design_directions`),
-   Latin-hypercube draws of
+   directions: every sign pattern of D the controller can represent (D = +-I for one N(zeta),
+   all 2^p where the search has a sign per channel, :func:`~.inputs.design_directions`), or those
+   ``--directions`` gives (the file's own ``[plant] direction`` is the simulated plant's, not
+   knowledge the controller has: it does not restrict the design), Latin-hypercube draws of
    the initial state around the reference and of every ``params`` entry written with a range
    (``m = { value = 1.39, range = [1.2, 1.6] }``), with the file's conditions, measurement,
    estimator and limits as they are;

@@ -14,8 +14,8 @@ QUICK = dict(train_runs=2, train_horizon=3.0, validate_runs=2, validate_horizon=
              range_seconds=2.0, max_generations=1)
 
 
-def design_command(plant, *, dt, budget, out, docs=None, workers=2, batch=None, compare=(), force=False, quick=False,
-                   seed=0, echo=print):
+def design_command(plant, *, dt, budget, out, docs=None, workers=2, batch=None, compare=(), directions=(),
+                   force=False, quick=False, seed=0, echo=print):
     """Run the design and write its outputs; returns the exit code (0, or 1 when the plant fails the
     check or no candidate passes validation; bad input raises :class:`ConfigError`)."""
     import dataclasses
@@ -39,7 +39,8 @@ def design_command(plant, *, dt, budget, out, docs=None, workers=2, batch=None, 
     settings = dataclasses.replace(Settings(**(QUICK if quick else {})), seed=seed)
     started = now()
     try:
-        result = design(plant, dt=dt, budget=budget, settings=settings, workers=workers, batch=batch, compare=compare)
+        result = design(plant, dt=dt, budget=budget, settings=settings, workers=workers, batch=batch, compare=compare,
+                        directions=directions)
     except DesignRejected as exc:
         echo(str(exc))
         return 1

@@ -10,12 +10,15 @@ import time
 import numpy as np
 
 from ..errors import ConfigError
-from .inputs import (DEFAULT_BUDGET_S, DEFAULT_DT, check_dt, design_directions, parse_budget, preset_for_dt,
-                     read_plant_file)
+from .inputs import (DEFAULT_BUDGET_S, DEFAULT_DT, check_dt, design_directions, parse_budget, parse_directions,
+                     preset_for_dt, read_plant_file)
+from .plan import VALIDATION_MARGIN, Plan, refusal
 from .search import (POPULATION, TUNED, check_budget, cost_of, draw_conditions, run_search, summarise_rows,
                      tuned_params)
 
-__all__ = ["design", "Design", "DesignRejected", "NoCandidatePasses", "Settings"]
+__all__ = ["design", "Design", "DesignRejected", "NoCandidatePasses", "Settings", "structure_facts", "RULES_WARNING"]
+
+RULES_WARNING = 4096  # rules in all: past this, design.md warns (every sample evaluates every rule)
 
 
 class DesignRejected(ValueError):
@@ -47,6 +50,7 @@ class Settings:
     validate_horizon: float = 120.0
     late: float = 20.0              # late max |e|: over the last 20 s
     min_bounded: float = 0.95       # the share of held-out runs a candidate must keep bounded
+    max_limit_share: float = 0.2    # the share of the late window a run may spend at the actuator's limit
     x0_spread: float = 0.5          # x0 drawn in x_d(0) +- 0.5 h (and the file's x0)
     range_seconds: float = 10.0     # the ranges run of the preset
     seed: int = 0
@@ -112,28 +116,48 @@ def _check(start, label, dt, t_final):
     return results
 
 
-def _ranges(start, label, directions, dt, seconds):
+def _ranges(start, label, directions, dt, seconds, halves, clock=time.perf_counter):
     """Run the start (the preset) for ``seconds`` from the file's x0 in each direction and widen each
-    fuzzy interval to hold what the bounded runs visited after 1 s (10 % margin). Returns ``(tables,
-    facts)``."""
+    fuzzy interval to hold what the runs that track visited after 1 s (10 % margin): bounded, with
+    the error of each state after 1 s within its domain's half-width, twice ``halves`` (the plant's
+    half-ranges, :func:`~fuzzadapt.config.presets.plant_scales`). Returns ``(tables,
+    facts)``; the facts hold the measured ``per_sample_s`` (the first run again, compiled) and
+    ``compile_s`` (its first run's wall less that) that :class:`~.plan.Plan` plans the budget with."""
     from ..config import build, parse_scenario
     from ..config.paths import set_path
     from ..config.scenario import schema_allows
     from ..controllers.approximator import parse_input
     from ..simulation import simulate
 
-    xs, vs, runs = [], [], []
+    xs, vs, runs, first = [], [], [], None
     for d in directions:
         data = set_path(start, "plant.direction", d, create=schema_allows(start))
         loop, x0 = build(parse_scenario(data, label))
+        began = clock()
         res = simulate(loop, x0, t_final=seconds, dt=dt, progress=False)
-        runs.append({"direction": d, "success": bool(res.success), "message": res.message})
+        first = first or (loop, x0, clock() - began, float(res.t[-1]) if len(res.t) else 0.0)
+        run = {"direction": d, "success": bool(res.success), "message": res.message}
         if res.success:
             t = np.asarray(res.t)
             late = t >= min(1.0, seconds / 2)
-            xs.append(np.asarray(res.x)[late])
-            vs.append(np.asarray(res.v)[late])
-    facts = {"runs": runs, "seconds": seconds, "widened": []}
+            # a run that tracks: its error after 1 s within each state's domain half-width (2 h); an
+            # excursion (a first wrong lobe of the direction search, peak |e| 4 rad on a quadrotor)
+            # would widen the domains to hold a transient the design does not want to approximate
+            excursion = np.max(np.abs(np.asarray(res.x)[late] - np.asarray(res.xd)[late]), axis=0)
+            run["excursion"] = [float(a) for a in excursion]
+            run["tracks"] = bool(np.all(excursion <= 2.0 * np.asarray(halves)))
+            if run["tracks"]:
+                xs.append(np.asarray(res.x)[late])
+                vs.append(np.asarray(res.v)[late])
+        runs.append(run)
+    # the first run once more, compiled: the cost of a sample and of a compilation (design.plan)
+    loop, x0, wall, reached = first
+    began = clock()
+    again = simulate(loop, x0, t_final=seconds, dt=dt, progress=False)
+    compiled = clock() - began
+    samples = max(float(again.t[-1]) if len(again.t) else reached, dt) / dt
+    facts = {"runs": runs, "seconds": seconds, "widened": [], "per_sample_s": compiled / samples,
+             "compile_s": max(wall - compiled, 0.0)}
     if not xs:
         return start, facts
     X, V = np.vstack(xs), np.vstack(vs)
@@ -160,6 +184,21 @@ def _ranges(start, label, directions, dt, seconds):
     facts["seen_v"] = [[float(V[:, k].min()), float(V[:, k].max())] for k in range(V.shape[1])]
     controller = dict(start["controller"]) | {"fuzzy": fuzzy}
     return start | {"controller": controller}, facts
+
+
+def structure_facts(tables, label):
+    """The size of a configuration's controller: the rules of each fuzzy system, the adaptive
+    state's entries and bytes (float64). ``tables`` a configuration of controller 1 (a design's)."""
+    from .. import _jax  # noqa: F401  (float64)
+    import jax
+
+    from ..config import build, parse_scenario
+
+    loop, _ = build(parse_scenario(tables, label))
+    controller = loop.controller
+    rules = [int(a.basis.size) for a in controller.approximators]
+    entries = sum(int(np.size(leaf)) for leaf in jax.tree_util.tree_leaves(controller.initial_state()))
+    return {"rules": rules, "state_entries": entries, "state_bytes": 8 * entries}
 
 
 def _x0_boxes(start, scales, spread):
@@ -195,13 +234,17 @@ def _rows(engine, conds, objective, values=()):
     raise ConfigError("no runs")  # pragma: no cover - judge_candidates yields once per candidate
 
 
-def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batch=None, compare=(), progress=None,
+def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batch=None, compare=(), directions=(),
+           progress=None,
            clock=time.perf_counter):
     """Design controller 1 for the plant file ``source`` (see :mod:`fuzzadapt.design`).
 
     ``dt``: the sample period; ``budget``: the tuning budget (``"3m"``, ``"90s"``, seconds);
     ``settings``: a :class:`Settings` for the rest; ``workers``/``batch``: the campaign engine;
-    ``compare``: shipped names or files of hand-tuned configurations to validate alongside.
+    ``compare``: shipped names or files of hand-tuned configurations to validate alongside;
+    ``directions``: the ``--directions`` texts (:func:`~.inputs.parse_directions`), none for every
+    sign pattern of D the controller represents (:func:`~.inputs.design_directions`; the file's own
+    ``[plant] direction`` does not restrict it).
     Raises :class:`ConfigError` on bad input (before anything runs), :class:`DesignRejected` when
     the plant fails the check, :class:`NoCandidatePasses` when no candidate passes validation.
     """
@@ -227,55 +270,64 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
     preset = pf.preset or preset_for_dt(dt)
     scales = plant_scales(_with_sim(pf.tables, dt, s.validate_horizon), pf.label, dt=dt)
     start = _resolved(pf, preset, dt, s.validate_horizon, scales)
-    directions, covered = ((pf.directions, "the file's direction") if pf.directions is not None
+    given = parse_directions(directions, scales.p)
+    directions, covered = ((given, "given by --directions") if given is not None
                            else design_directions(start, pf.label, scales.p))
     train_samples, validate_samples = (s.per_direction(s.train_runs, directions),
                                        s.per_direction(s.validate_runs, directions))
     n_train = len(directions) * train_samples
     check_budget(budget_s, n_train, s.train_horizon, dt)
     check = _check(start, pf.label, dt, s.validate_horizon)
-    start, ranges = _ranges(start, pf.label, directions, dt, s.range_seconds)
+    start, ranges = _ranges(start, pf.label, directions, dt, s.range_seconds, scales.halves, clock=clock)
     paper = _resolved(pf, "paper", dt, s.validate_horizon, scales)
     params = tuned_params(start, pf.explicit_controller)
     boxes = _x0_boxes(start, scales, s.x0_spread) | pf.ranges
     train_values = draw_conditions(directions, boxes, train_samples, s.seed)
     held_out = draw_conditions(directions, boxes, validate_samples, s.seed + 1000)
     p = scales.p
+    # the budget is the whole command's: planned from the measured runs before the training runs start
+    parallel = 1 if batch is not None else max(int(workers or 1), 1)
+    plan = Plan(ranges["per_sample_s"], ranges["compile_s"], parallel, dt, len(directions))
+    configs_n = 3 + len(compared)  # the tuned candidate, the preset, the paper's laws, each --compare
+    screen_values = train_values[::train_samples]  # the long-run screen: one draw per sign pattern
+    planned = {"start_s": plan.start_s(n_train, s.train_horizon),
+               "generation_s": plan.generation_s(n_train, s.train_horizon, len(screen_values), s.validate_horizon),
+               "validation_s": plan.validation_s(configs_n, len(held_out), s.validate_horizon)}
+    planned["spent_s"] = clock() - began
+    why = refusal(budget_s, **planned)
+    if why is not None:
+        raise ConfigError(why)
     engine = make_engine(workers, batch)
     try:
         t_clock = clock()
         screen = _conditions(start, pf.label, train_values, s.train_horizon, dt, s.late / 2)
         start_verdict, start_rows = _rows(engine, screen, Objective("ise", "mean", False, (), p))
         start_s = clock() - t_clock
-        # the budget is the search's: it starts once the preset's training runs (the cost's scales,
-        # the measured cost of a run, the compilation) are done
-        deadline = clock() + budget_s
         cost, max_v = cost_of(start_rows)
-        limits = (("max_v", max_v),) if max_v is not None else ()
+        # the actuator is judged too: no run may sit at its limit (u_max, rate_max) for more than
+        # max_limit_share of the late window (sat_time: 0 without a limit)
+        limits = ((("max_v", max_v),) if max_v is not None else ()) + (("sat_time", s.max_limit_share),)
         objective = Objective(cost, "mean", True, limits, p)
+        # a compiled training run: the fastest of the preset's (each may have compiled: a structure
+        # per sign pattern of D, each new to its worker), or the plan's, whichever is less
+        per_run = min(float(min(r["wall_s"] for r in start_rows)),
+                      plan.per_sample_s * s.train_horizon / dt)
+        plan = dataclasses.replace(plan, per_sample_s=per_run * dt / s.train_horizon)
+        generation = plan.generation_s(n_train, s.train_horizon, len(screen_values), s.validate_horizon)
+        validation_s = plan.validation_s(configs_n, len(held_out), s.validate_horizon)
+        deadline = began + budget_s - VALIDATION_MARGIN * validation_s  # the validation's share kept for it
         room = deadline - clock()
-        per_run = float(min(r["wall_s"] for r in start_rows))  # a compiled run: the fastest (the first ones compile)
-        parallel = 1 if batch is not None else max(int(workers or 1), 1)
-        generation = POPULATION * len(train_values) * per_run / parallel
-        passes = 1
-        if room < generation:
-            # every training run may have compiled (a structure per sign pattern of D, each new to
-            # its worker): time the preset's runs once more, compiled, before refusing the budget
-            again = clock()
-            _, rerun = _rows(engine, screen, Objective("ise", "mean", False, (), p))
-            per_run = min(per_run, float(min(r["wall_s"] for r in rerun)))
-            generation = POPULATION * len(train_values) * per_run / parallel
-            start_s += clock() - again
-            passes = 2
-            deadline = clock() + budget_s
-            room = deadline - clock()
+        planned |= {"measured_generation_s": generation, "measured_validation_s": validation_s}
         if room < generation:
             raise ConfigError(f"--budget: {budget_s:g} s is too short for one generation of the search: a training "
-                              f"run takes {per_run:.2f} s here, compiled (the start's {len(train_values)}, run twice, took "
-                              f"{start_s:.1f} s with compilation), a generation of {POPULATION} candidates about {generation:.0f} s, "
-                              f"and {max(room, 0):.0f} s of the budget are left")
+                              f"run takes {per_run:.2f} s here, compiled (the start's {len(train_values)} took "
+                              f"{start_s:.1f} s with compilation), a generation of {POPULATION} candidates about "
+                              f"{generation:.0f} s, the validation about {validation_s:.0f} s, and "
+                              f"{max(room, 0):.0f} s of the budget are left for the search; give --budget "
+                              f"{(clock() - began + generation + validation_s) * 1.1:.0f}s or more")
+        long_runs = _conditions(start, pf.label, screen_values, s.validate_horizon, dt, s.late)
         search = run_search(engine, screen, objective, params, deadline, seed=s.seed, clock=clock,
-                            max_generations=s.max_generations) if len(params) >= 2 else None
+                            max_generations=s.max_generations, screen=long_runs) if len(params) >= 2 else None
         tune_s = clock() - t_clock - start_s
         tuned_tables = tuned_values = None
         if search is not None and search.best is not None:
@@ -294,26 +346,31 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
         for name, tables, label in configs:
             conds = _conditions(tables, label, held_out, s.validate_horizon, dt, s.late)
             _, rows = _rows(engine, conds, Objective("ise", "mean", False, (), p))
-            by = {}  # {words of the direction: (bounded, runs)}
+            groups = {}  # {words of the direction: its rows}: results per sign pattern, not only pooled
             for values, row in zip(held_out, rows):
-                d = direction_words(dict(values)["plant.direction"])
-                b, n = by.get(d, (0, 0))
-                by[d] = (b + bool(row["success"]), n + 1)
+                groups.setdefault(direction_words(dict(values)["plant.direction"]), []).append(row)
+            by = {d: summarise_rows(group) for d, group in groups.items()}
             validation[name] = summarise_rows(rows) | {"rows": rows, "by_direction": by}
         v_s = clock() - v_clock
     finally:
         engine.close()
     chosen, reason = None, ""
+
+    def at_limit(v):  # the median share of the late window at the actuator's limit, over the bounded runs
+        return v["median_sat"] is not None and v["median_sat"] > s.max_limit_share
+
     for name in [c[0] for c in configs[:2]]:
         v = validation[name]
-        if v["share"] >= s.min_bounded:
+        if v["share"] >= s.min_bounded and not at_limit(v):
             chosen = name
             break
     if chosen is None:
         worst = validation[configs[0][0]]
         others = "".join(f", {n} {validation[n]['bounded']} of {validation[n]['runs']}" for n, _, _ in configs[1:2])
+        limit = "".join(f"; {n} sits at the actuator's limit {validation[n]['median_sat']:.0%} of the late window "
+                        f"(median; at most {s.max_limit_share:.0%})" for n, _, _ in configs[:2] if at_limit(validation[n]))
         reason = (f"no candidate passes validation: {configs[0][0]} kept {worst['bounded']} of {worst['runs']} "
-                  f"held-out runs bounded over {s.validate_horizon:g} s{others} (needs {s.min_bounded:.0%})"
+                  f"held-out runs bounded over {s.validate_horizon:g} s{others} (needs {s.min_bounded:.0%}){limit}"
                   + (f"; first failure: {worst['first_failure']}" if worst["first_failure"] else ""))
     elif chosen.startswith("preset"):
         reason = ("the tuned candidate failed validation; the preset passed" if tuned_tables is not None
@@ -321,10 +378,12 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
     else:
         reason = "the tuned candidate passed validation"
     train = {"n_runs": len(train_values), "horizon": s.train_horizon, "boxes": boxes, "cost": cost,
-             "max_v": max_v, "start": summarise_rows(start_rows), "start_s": start_s, "start_passes": passes,
+             "max_v": max_v, "start": summarise_rows(start_rows), "start_s": start_s,
              "start_cost": start_verdict.value if start_verdict.ok else None}
-    facts = {"wall_s": clock() - began, "tune_s": tune_s, "validation_s": v_s, "engine": engine.name,
-             "workers": workers, "held_out": len(held_out), "directions": list(directions), "covered": covered, "load": load,
+    facts = {"wall_s": clock() - began, "tune_s": tune_s, "validation_s": v_s, "engine": engine.name, "plan": planned,
+             "per_sample_s": plan.per_sample_s, "compile_s": plan.compile_s,
+             "workers": workers, "held_out": len(held_out), "directions": list(directions), "covered": covered,
+             "directions_given": given is not None, "file_direction": pf.file_direction, "load": load,
              "load_end": load_text()}
     result = Design(label=pf.label, settings=s, preset=preset, scales=scales.as_dict(), check=check, ranges=ranges,
                     start=start, paper=paper, tuned_tables=tuned_tables, tuned_values=tuned_values, params=params,
@@ -332,6 +391,7 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
                     compared=[(name, tables) for name, tables, _ in compared])
     if chosen is None:
         raise NoCandidatePasses(reason, result)
+    result.facts["structure"] = structure_facts(chosen_tables(result), pf.label)
     return result
 
 

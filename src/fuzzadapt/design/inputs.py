@@ -11,8 +11,8 @@ import re
 
 from ..errors import ConfigError
 
-__all__ = ["parse_budget", "check_dt", "PlantFile", "read_plant_file", "param_ranges", "preset_for_dt",
-           "DEFAULT_DT", "DEFAULT_BUDGET_S"]
+__all__ = ["parse_budget", "check_dt", "parse_directions", "PlantFile", "read_plant_file", "param_ranges",
+           "preset_for_dt", "design_directions", "DEFAULT_DT", "DEFAULT_BUDGET_S"]
 
 DEFAULT_DT = 1.0e-3
 DEFAULT_BUDGET_S = 180.0
@@ -34,6 +34,35 @@ def parse_budget(text):
     return seconds
 
 
+#: what a design of controller 2 lacks (issue 34: the refusal names it)
+DELAY_MISSING = ("has no preset scaled to a plant (its W_i, k2_i laws and the delay bounds of Assumptions 7-8 "
+                 "would need one) nor a tuned starting point beyond the paper's Example 2: start from the shipped "
+                 "`delay-deadzone-robust` (or `-robust-1khz`) and tune it with `fuzzadapt tune`")
+
+_SIGN = re.compile(r"^\s*([+-]?)1\s*$")
+
+
+def parse_directions(texts, p):
+    """``--directions`` (repeatable) -> the sign patterns of Lemma 1's D to design for, or None
+    (none given: every pattern the controller represents, :func:`design_directions`). Each text is
+    one sign for every channel (``+1``, ``-1``, ``1``: an int) or ``p`` signs, one per channel
+    (``+1,-1``: a list); a repeated pattern is given once."""
+    out = []
+    for text in texts:
+        parts = str(text).split(",")
+        matches = [_SIGN.match(part) for part in parts]
+        if not all(matches):
+            raise ConfigError(f"--directions: expected +1, -1 or one sign per channel such as +1,-1, got {text!r}")
+        signs = [-1 if m.group(1) == "-" else 1 for m in matches]
+        if len(signs) not in (1, p):
+            raise ConfigError(f"--directions: {text!r} has {len(signs)} signs; the plant has {p} input"
+                              f"{'s' if p > 1 else ''} (give one sign for every channel, or {p})")
+        pattern = signs[0] if len(signs) == 1 else signs
+        if pattern not in out:
+            out.append(pattern)
+    return tuple(out) or None
+
+
 def check_dt(dt):
     """``--dt``: a positive finite sample period in seconds, at most 0.1 s."""
     if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (math.isfinite(dt) and 0 < dt <= 0.1):
@@ -51,17 +80,19 @@ def preset_for_dt(dt):
 class PlantFile:
     """The plant file of a design: its label, its merged tables without a controller (``tables``),
     the controller keys the file itself gives (kept as they are: explicit values win), the preset
-    it names (or None), the parameter ranges (``{path: (low, high)}``) and the control directions
-    to design for: None (every pattern the controller can represent: :func:`design_directions`),
-    unless the file's own ``[plant]`` writes ``direction``, one sign or a list (a direction
-    inherited from a ``base`` is not the file's: the design covers every pattern)."""
+    it names (or None), the parameter ranges (``{path: (low, high)}``) and the direction its own
+    ``[plant]`` writes (one sign or a list, else None). That direction is the simulated plant's, as
+    any simulation file must give one: it is not knowledge the controller has (the direction is the
+    unknown of the paper), so it does not restrict the design; ``--directions`` does
+    (:func:`parse_directions`).
+    """
 
     label: str
     tables: dict
     explicit_controller: dict
     preset: str | None
     ranges: dict
-    directions: tuple | None
+    file_direction: int | list | None
 
 
 def param_ranges(data, label):
@@ -111,6 +142,9 @@ def read_plant_file(source):
     if preset is not None and not isinstance(preset, str):
         raise ConfigError(f"{label}: controller.preset: a preset is named by a string, got {preset!r}")
     kind = own.pop("kind", "nussbaum")
+    if kind == "delay":
+        raise ConfigError(f"{label}: controller.kind: fuzzadapt design designs controller 1 (kind = \"nussbaum\", "
+                          f"delay-free plants); controller 2 (kind = \"delay\", eqs. (63)-(68)) {DELAY_MISSING}")
     if kind != "nussbaum":
         raise ConfigError(f"{label}: controller.kind: fuzzadapt design designs controller 1 (kind = \"nussbaum\"), "
                           f"the file has kind = \"{kind}\"")
@@ -122,20 +156,19 @@ def read_plant_file(source):
     for key in ("actuator",):
         if key not in merged:
             raise ConfigError(f"{label}: {key}: the file has no [{key}] table (the actuator is part of the plant)")
+    if "delay" in merged:
+        raise ConfigError(f"{label}: delay: the plant has state delays, and fuzzadapt design designs controller 1, "
+                          f"which does not compensate them; controller 2 (kind = \"delay\", eqs. (63)-(68)) "
+                          f"{DELAY_MISSING}")
     ranges = param_ranges(merged, label)
     own_plant = chain[0].tables.get("plant", {})
     fixed = own_plant.get("direction") if isinstance(own_plant, dict) else None
-    directions = None  # every pattern the controller's search can represent (design_directions)
-    if type(fixed) is int and fixed in (1, -1):
-        directions = (fixed,)
-    elif isinstance(fixed, list) and fixed and all(type(d) is int and d in (1, -1) for d in fixed):
-        directions = (list(fixed),)
     return PlantFile(label=label, tables=_as_values(merged), explicit_controller=own, preset=preset,
-                     ranges=ranges, directions=directions)
+                     ranges=ranges, file_direction=fixed)
 
 
 def design_directions(start, label, p):
-    """The control directions a design trains and validates over when its file fixes none: every
+    """The control directions a design trains and validates over unless ``--directions`` gives them: every
     sign pattern of Lemma 1's D (2^p, :func:`~fuzzadapt.outputs.directions.sign_patterns`) where
     the start's direction search represents every one (a sign per channel: ``"hysteresis-channels"``,
     ``"hysteresis-patterns"``), else D = I and D = -I (``1``, ``-1``: one N(zeta) for every channel,

@@ -74,8 +74,10 @@ def designed_toml(result):
         tables.pop(key, None)
     v = result.validation[result.chosen]
     s = result.settings
-    head = [f"# Designed by `fuzzadapt design {result.label} --dt {s.dt:g} --budget {s.budget_s:g}s`: "
-            f"{result.chosen}, from the preset `{result.preset}` (fuzzadapt.config.presets).",
+    head = [f"# Designed by `fuzzadapt design {result.label} --dt {s.dt:g} --budget {s.budget_s:g}s"
+            f"{_directions_option(result)}`: {result.chosen}, from the preset `{result.preset}` "
+            "(fuzzadapt.config.presets).",
+            f"# {directions_line(result)}",
             f"# Validation: {v['bounded']} of {v['runs']} held-out runs bounded over {s.validate_horizon:g} s "
             f"(directions {result.facts['directions']}), late max |e| median {_g(v['median_max_e'])}, worst "
             f"{_g(v['worst_max_e'])} (last {s.late:g} s). See design.md.",
@@ -92,20 +94,116 @@ def designed_toml(result):
     return "\n".join(head) + "\n\n" + body
 
 
+def _signs(pattern):
+    return f"{pattern:+d}" if isinstance(pattern, int) else ",".join(f"{d:+d}" for d in pattern)
+
+
+def _directions_option(result):
+    """`` --directions ...`` as the command was given it (nothing for the default)."""
+    if not result.facts.get("directions_given"):
+        return ""
+    return "".join(f" --directions {_signs(d)}" for d in result.facts["directions"])
+
+
+def directions_line(result):
+    """The sentence that says which sign patterns of D the design covers, and why."""
+    from ..outputs.directions import direction_words
+
+    f = result.facts
+    words = ", ".join(_pattern(direction_words(d)) for d in f["directions"])
+    line = f"Sign patterns of D designed and validated for: {words} ({f['covered']})"
+    if f.get("directions_given"):
+        line += "; a pattern not listed is not designed for"
+    elif f.get("file_direction") is not None:
+        line += (f"; the file's `[plant] direction = {f['file_direction']}` is the simulated plant's, not knowledge "
+                 "the controller has: use --directions to restrict the design")
+    return line + "."
+
+
+def screen_line(result):
+    """What the long-run screen of each generation's best found (:func:`~.search.run_search`)."""
+    search = result.search
+    if search is None or not search.screens:
+        return ""
+    runs = search.screens[0][1]
+    failed = [sc for sc in search.screens if sc[0] < sc[1]]
+    text = (f"Long-run screen: each generation's best also ran {runs} draw{'s' if runs > 1 else ''} (one per sign "
+            f"pattern) over {result.settings.validate_horizon:g} s; ")
+    if not failed:
+        return text + f"all {len(search.screens)} stayed bounded."
+    return text + (f"{len(failed)} of {len(search.screens)} diverged there and were failed before the search went on "
+                   f"(first: {failed[0][2]}).")
+
+
+def budget_line(result):
+    """How the budget was planned (:mod:`.plan`) and kept: the measured costs, the planned phases,
+    the command's wall time against the budget."""
+    f, s = result.facts, result.settings
+    plan = f.get("plan")
+    if not plan:
+        return ""
+    return (f"Budget {s.budget_s:g} s, the whole command's: planned from the preset's ranges runs "
+            f"({f['per_sample_s'] * 1e6:.2f} us a compiled sample, {f['compile_s']:.1f} s a compilation): "
+            f"training runs {plan['start_s']:.0f} s, a generation {plan['measured_generation_s']:.0f} s, "
+            f"the validation {plan['measured_validation_s']:.0f} s (measured on the training runs); "
+            f"the command took {f['wall_s']:.0f} s ({f['wall_s'] / s.budget_s:.2f}x the budget: search "
+            f"{f['tune_s']:.0f} s, validation {f['validation_s']:.0f} s).")
+
+
 def _pattern(words):
     """A direction's words as D (``"paper"`` is D = I, ``"reversed"`` D = -I)."""
     return {"paper": "D = I", "reversed": "D = -I"}.get(words, words)
 
 
+def structure_line(result):
+    """The chosen controller's size: its rules, its state, and a warning past
+    :data:`~.core.RULES_WARNING` rules."""
+    from .core import RULES_WARNING
+
+    st = result.facts.get("structure")
+    if not st:
+        return ""
+    line = (f"The chosen controller: {' + '.join(str(r) for r in st['rules'])} rules, an adaptive state of "
+            f"{st['state_entries']} entries ({st['state_bytes'] / 1024:.1f} KiB in float64); its C memory and stack: "
+            "`fuzzadapt export designed.toml --report`.")
+    if sum(st["rules"]) > RULES_WARNING:
+        line += (f" **{sum(st['rules'])} rules**: every sample evaluates each of them and the exported step's stack "
+                 "grows with them; fewer inputs per fuzzy system (`[[controller.fuzzy]] inputs`) or fewer sets "
+                 "make a smaller controller.")
+    return line
+
+
+def _share(x):
+    return "-" if x is None else f"{x:.0%}"
+
+
+def _range_run(run):
+    if not run["success"]:
+        return run["message"]
+    if run.get("tracks", True):
+        return "bounded, tracking"
+    return (f"bounded, an excursion (max abs(e) after 1 s {[_g(a) for a in run['excursion']]}, beyond the domains' "
+            "half-widths): not used to widen them")
+
+
 def _validation_rows(result):
-    rows = ["| configuration | bounded (of held-out) | late max abs(e), median | worst | worst max abs(v) | "
-            "first failure |", "|---|---|---|---|---|---|"]
+    """The validation table: a row per configuration (pooled), then a row per sign pattern of D
+    under it (a pooled median can hide a pattern the configuration loses)."""
+    rows = ["| configuration | sign pattern | bounded (of held-out) | late max abs(e), median | worst | worst max abs(v) "
+            "| at the limit, median / worst | first failure |", "|---|---|---|---|---|---|---|---|"]
+
+    def line(name, pattern, v):
+        fail = (v["first_failure"] or "-").replace("|", "/")
+        return (f"| {name} | {pattern} | {v['bounded']} of {v['runs']} ({v['share']:.0%}) | {_g(v['median_max_e'])} | "
+                f"{_g(v['worst_max_e'])} | {_g(v['worst_max_v'])} | {_share(v.get('median_sat'))} / "
+                f"{_share(v.get('worst_sat'))} | {fail[:90]} |")
+
     for name, v in result.validation.items():
         mark = " **(chosen)**" if name == result.chosen else ""
-        fail = (v["first_failure"] or "-").replace("|", "/")
-        split = ", ".join(f"{_pattern(d)}: {b}/{n}" for d, (b, n) in v.get("by_direction", {}).items())
-        rows.append(f"| {name}{mark} | {v['bounded']} of {v['runs']} ({v['share']:.0%}; {split}) | {_g(v['median_max_e'])} | "
-                    f"{_g(v['worst_max_e'])} | {_g(v['worst_max_v'])} | {fail[:90]} |")
+        by = v.get("by_direction", {})
+        rows.append(line(f"{name}{mark}", _pattern(next(iter(by))) if len(by) == 1 else "all", v))
+        if len(by) > 1:
+            rows += [line("", _pattern(d), group) for d, group in by.items()]
     return rows
 
 
@@ -135,14 +233,15 @@ def _domains(tables):
 
 
 def summary_lines(result):
-    """The lines of the ``--docs`` region: the plant, the settings, the timing and load, the values
-    and the validation table."""
+    """The lines of the ``--docs`` region (and the start of ``design.md``): the sign patterns of D
+    designed for, the plant, the settings, the timing and load, the values and the validation table."""
     s, f, t = result.settings, result.facts, result.train
     search = result.search
     gens = len(search.generations) if search is not None else 0
     trials = len(search.trials) if search is not None else 0
     failed = sum(tr.value is None for tr in search.trials) if search is not None else 0
-    lines = [f"Plant `{result.label}`; dt = {s.dt:g} s; preset `{result.preset}`; budget {s.budget_s:g} s; "
+    lines = [directions_line(result), "",
+             f"Plant `{result.label}`; dt = {s.dt:g} s; preset `{result.preset}`; budget {s.budget_s:g} s; "
              f"{f['engine']}; load average {f['load']} at the start.",
              "",
              f"Search: {gens} generations of 8 ({trials} candidates, {failed} failed) on {t['n_runs']} training runs of "
@@ -175,8 +274,7 @@ def design_markdown(result):
     rg = result.ranges
     lines += ["", "## Ranges", "",
               f"The preset run for {rg['seconds']:g} s from the file's x0 in each direction: "
-              + "; ".join(f"direction {r['direction']}: {'bounded' if r['success'] else r['message']}"
-                          for r in rg["runs"]) + "."]
+              + "; ".join(f"direction {r['direction']}: {_range_run(r)}" for r in rg["runs"]) + "."]
     if rg.get("seen_x"):
         lines.append(f"States seen after 1 s: {[[_g(a), _g(b)] for a, b in rg['seen_x']]}; v seen: "
                      f"{[[_g(a), _g(b)] for a, b in rg['seen_v']]}.")
@@ -194,17 +292,17 @@ def design_markdown(result):
               f"mean over the runs; every run bounded" + (f", max abs(v) <= {_g(t['max_v'], 4)} (4x the preset's)"
                                                           if t["max_v"] else "") + ".",
               f"The preset on the training set: {t['start']['bounded']} of {t['start']['runs']} bounded "
-              f"({t['start_s']:.1f} s, compilation included"
-              + ("; run twice: the first pass compiled every run, so its times overstated a generation"
-                 if t.get("start_passes", 1) == 2 else "") + ").",
+              f"({t['start_s']:.1f} s, compilation included).",
+              "", screen_line(result), "", budget_line(result),
               "", "Tuned values (a factor in [1/8, 4] on the preset's value, log; a list scaled as a whole):", ""]
     for prm in result.params:
         got = result.tuned_values.get(prm.path) if result.tuned_values else None
         lines.append(f"- `{prm.path}`: the preset's {_short(prm.start)} -> {_short(got)}")
-    lines += ["", "## Validation", "",
+    lines += ["", "## Validation", "", structure_line(result), "",
               f"{result.facts['held_out']} held-out runs of {s.validate_horizon:g} s (other draws of the same boxes, "
               f"seed {s.seed + 1000}); late max abs(e) over the last {s.late:g} s of the bounded runs; a candidate "
-              f"passes with at least {s.min_bounded:.0%} of the runs bounded.", ""]
+              f"passes with at least {s.min_bounded:.0%} of the runs bounded and its runs at the actuator's limit "
+              f"for at most {s.max_limit_share:.0%} of the late window (median; the search's bound on every run).", ""]
     lines += _validation_rows(result)
     return "\n".join(lines) + "\n"
 

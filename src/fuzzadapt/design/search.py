@@ -100,15 +100,20 @@ def values_of(params, factors):
 
 
 def summarise_rows(rows):
-    """Bounded count and share, late max |e| (median and worst over the bounded runs) and the
-    worst max |v| of a configuration's held-out rows."""
+    """Bounded count and share, late max |e| (median and worst over the bounded runs), the worst
+    max |v| and the share of the late window the actuator sat at its limit (``sat_time``: median
+    and worst; None where the plant has no ``u_max``) of a configuration's held-out rows."""
     bounded = [r for r in rows if r["success"]]
-    e = [float(r["max_e"]) for r in bounded if math.isfinite(float(r["max_e"]))]
-    v = [float(r["max_v"]) for r in bounded if math.isfinite(float(r["max_v"]))]
+
+    def finite(name):
+        return [float(r[name]) for r in bounded if name in r and math.isfinite(float(r[name]))]
+
+    e, v, sat = finite("max_e"), finite("max_v"), finite("sat_time")
     first = next((r for r in rows if not r["success"]), None)
     return {"runs": len(rows), "bounded": len(bounded), "share": len(bounded) / len(rows) if rows else 0.0,
             "median_max_e": float(np.median(e)) if e else None, "worst_max_e": max(e) if e else None,
             "worst_max_v": max(v) if v else None,
+            "median_sat": float(np.median(sat)) if sat else None, "worst_sat": max(sat) if sat else None,
             "first_failure": None if first is None else f"{first['message']}",
             "fuzzy_outside": float(np.mean([r["fuzzy_outside"] for r in bounded])) if bounded else None}
 
@@ -164,20 +169,44 @@ class Budgeted:
     best_value: float | None
     generations: tuple  # seconds per generation
     stopped: str
+    screens: tuple = ()  # per generation with a screen: (bounded, runs, the first failure or "")
 
 
 def run_search(engine, conditions, objective, params, deadline, *, seed=0, clock=time.perf_counter,
-               max_generations=None):
+               max_generations=None, screen=None):
     """CMA-ES from the start (every factor 1) until the next generation would end after
     ``deadline`` (a ``clock()`` time) or ``max_generations`` ran. Returns :class:`Budgeted`, its
-    ``best`` the values (``{path: value}``) of the best candidate."""
+    ``best`` the values (``{path: value}``) of the best candidate.
+
+    ``screen`` (conditions of long runs, e.g. one draw per sign pattern over the validation's
+    horizon): each generation's best candidate is also run there, and where one of those runs
+    diverges its verdict becomes a failure before CMA-ES and the choice of the best see it (issue
+    34: a relative-degree-4 loop that diverges only after 85 s passes every 20 s training run)."""
     from ..tune.cma import run_cmaes
     from ..tune.evaluate import judge_candidates
+    from ..tune.objective import Objective
 
     spec = _SearchSpec(params=params, sigma=0.2, seed=seed, population=POPULATION)
     u0 = np.array([p.to_unit(1.0) for p in params])
     store = _Memory()
-    times = []
+    times, screens = [], []
+    bounded_only = Objective("ise", "mean", True, (), objective.p)
+
+    def screened(keyed, verdicts):
+        ok = [(k, v) for k, v in verdicts.items() if v.ok]
+        if screen is None or not ok:
+            return verdicts
+        key = min(ok, key=lambda kv: kv[1].value)[0]
+        _, verdict, rows = next(judge_candidates(engine, screen, bounded_only, {key: keyed[key]}))
+        failed = [r for r in rows if not r["success"]]
+        screens.append((len(rows) - len(failed), len(rows), failed[0]["message"] if failed else ""))
+        if not failed:
+            return verdicts
+        old = verdicts[key]
+        verdicts[key] = dataclasses.replace(
+            old, value=math.nan, ok=False, penalty=1e9 * (1.0 + len(failed) / len(rows)), cause="diverged late",
+            reason=f"{len(failed)} of {len(rows)} long runs ({screen.horizon:g} s) diverged (first: {failed[0]['message']})")
+        return verdicts
 
     def judge(candidates):
         if times:
@@ -188,8 +217,8 @@ def run_search(engine, conditions, objective, params, deadline, *, seed=0, clock
                 raise _OutOfTime(f"{max_generations} generations")
         began = clock()
         keyed = {k: values_of(params, v) for k, v in candidates.items()}
-        for key, verdict, _ in judge_candidates(engine, conditions, objective, keyed):
-            yield key, verdict
+        verdicts = {key: verdict for key, verdict, _ in judge_candidates(engine, conditions, objective, keyed)}
+        yield from screened(keyed, verdicts).items()
         times.append(clock() - began)
 
     stopped = "the trial limit"
@@ -200,7 +229,8 @@ def run_search(engine, conditions, objective, params, deadline, *, seed=0, clock
     ok = [t for t in store.trials if t.value is not None]
     best = min(ok, key=lambda t: t.value) if ok else None
     return Budgeted(trials=store.trials, best=None if best is None else dict(values_of(params, best.params)),
-                    best_value=None if best is None else best.value, generations=tuple(times), stopped=stopped)
+                    best_value=None if best is None else best.value, generations=tuple(times), stopped=stopped,
+                    screens=tuple(screens))
 
 
 def check_budget(budget_s, n_runs, horizon, dt):

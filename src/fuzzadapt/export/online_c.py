@@ -1,5 +1,7 @@
-"""``OnlineController(..., engine="c")``: the controller's law as the exported C, called through
-ctypes at each sample (:mod:`fuzzadapt.online.engines`).
+"""``OnlineController(..., engine="c")`` and ``controller_iosys`` of such a controller: the
+controller's law as the exported C, called through ctypes at each sample. :class:`CStep` is a
+:class:`fuzzadapt.online.engines.StepEngine`, named in that module's table (``FACTORIES``) and
+imported from there on first use; this module registers nothing.
 
 The C is the export of the controller's structure (:func:`.compiled.load_law`, built once per
 structure with the compiled engine's flags, :func:`.engine.engine_flags`, and cached on disk),
@@ -8,13 +10,18 @@ one ctypes call of ``<prefix>_step_time`` (or ``_step_yd_verdict`` with a given 
 made once, so that Python adds about a microsecond to the C's. The verdict is the same judge's,
 so a refused sample raises the same :class:`~fuzzadapt.errors.DivergenceError` with the state
 kept; saving and loading go through the online controller's own files.
+
+The adaptive state is read and written as a whole (:meth:`CStep.state_flats`,
+:meth:`CStep.set_state`: once per evaluation in the python-control block) through a view of the
+C state struct as doubles and the permutation between it and the online controller's flat vector,
+found once by writing ``0, 1, 2, ...`` through the member-by-member path (a few us instead of the
+~150 us of that path for the shipped robot's 327 entries).
 """
 
 import ctypes
 
 import numpy as np
 
-from ..online import engines
 from ..simulation import divergence
 from .compiled import load_law
 from .engine import engine_flags
@@ -43,6 +50,26 @@ class CStep:
             self._by_time.argtypes = [_P, _P, ctypes.c_double, _P, _P, _P]
         self._by_yd = law.function("step_yd_verdict")
         self._by_yd.argtypes = [_P, _P, _P, _P, _P, _P]
+        self._order = self._state_order(online)
+
+    def _state_order(self, online):
+        """``order`` such that the C state struct, seen as doubles, is ``flat[order]`` for the online
+        controller's one float64 state vector ``flat``; None where the state is not that (several
+        groups, other types, padding): then the member-by-member path serves."""
+        law, spack = self._law, online._spack
+        size = sum(int(np.prod(s, dtype=np.int64)) for s in spack.shapes)
+        reals = all(m.ctype in ("fa_real", "double") for m in law.csource.state)
+        if spack.groups != (np.dtype(np.float64),) or not reals or size == 0 or ctypes.sizeof(law.state) != 8 * size:
+            return None
+        kept = law.state_flats()
+        law.set_state((np.arange(size, dtype=np.float64),))
+        view = np.ctypeslib.as_array((ctypes.c_double * size).from_address(ctypes.addressof(law.state)))
+        order = view.astype(np.int64)
+        law.set_state(kept)
+        if not np.array_equal(np.sort(order), np.arange(size)):
+            return None
+        self._view, self._inverse = view, np.argsort(order)
+        return order
 
     def step(self, t, x, yd):
         np.copyto(self._x, x)
@@ -63,10 +90,13 @@ class CStep:
         self._law.set_params(flats)
 
     def state_flats(self):
-        return self._law.state_flats()
+        if self._order is None:
+            return self._law.state_flats()
+        return (self._view[self._inverse],)
 
     def set_state(self, flats):
-        self._law.set_state(flats)
-
-
-engines.register("c", CStep)
+        if self._order is None:
+            self._law.set_state(flats)
+        else:
+            (flat,) = flats
+            self._view[:] = np.asarray(flat, dtype=np.float64)[self._order]

@@ -36,6 +36,8 @@ RULES = (
      "a dead band or leakage (Ioannou & Sun 8.5)"),
     (r"controller\.modifications\.(zeta_gain|limit|search\.gain|search\.floor)", POSITIVE,
      "a gain or limit of the modifications"),
+    (r"controller\.modifications\.(theta_bound|k0_bound|zeta_limit)", POSITIVE,
+     "a projection bound of the adaptive laws (Ioannou & Sun 8.5.5)"),
     (r"controller\.modifications\.search\.ratio", ("{a} > FA_C(1.0)", "> 1"), "the direction search's ratio"),
     (r"controller\.modifications\.search\.growth", ("{a} >= FA_C(1.0)", ">= 1"), "the direction search's growth"),
     (r"controller\.modifications\.search\.dwell", NONNEGATIVE, "the direction search's dwell time"),

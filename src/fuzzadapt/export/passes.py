@@ -1,7 +1,8 @@
 """What the translator decides about a jaxpr before it writes any C (:class:`.translate.Translator`):
-equations identical to an earlier one (:func:`deduplicated`), the equations whose results are
-used (:func:`live_equations`), and the reductions over an elementwise function of a
-concatenation that are made part by part (:func:`split_reductions`: the divergence judge's
+the calls written as C functions of their own (:func:`outlined`: the rule systems), equations
+identical to an earlier one (:func:`deduplicated`), the equations whose results are used
+(:func:`live_equations`), and the reductions over an elementwise function of a concatenation that
+are made part by part (:func:`split_reductions`: the divergence judge's
 ``all(isfinite(concatenate(new state leaves)))`` reads each leaf where it is, with no copy)."""
 
 import numpy as np
@@ -9,10 +10,19 @@ import numpy as np
 from .. import _jax  # noqa: F401  (float64)
 from jax.extend.core import DropVar, Literal
 
-__all__ = ["CALLS", "deduplicated", "live_equations", "split_reductions"]
+from ..fuzzy import RULES_PREFIX
+
+__all__ = ["CALLS", "outlined", "deduplicated", "live_equations", "split_reductions"]
 
 CALLS = ("jit", "pjit", "closed_call", "core_call", "custom_jvp_call", "custom_vjp_call", "custom_vjp_call_jaxpr",
          "checkpoint", "remat", "custom_lin")
+
+
+def outlined(eqn):
+    """Whether the call ``eqn`` is written as a C function of its own where the translator has a
+    file's functions (:class:`.function.Functions`) rather than inlined: a rule system's evaluation,
+    the jit call that :meth:`fuzzadapt.fuzzy.GridBasis.evaluate` names ``rules_<size>``."""
+    return eqn.primitive.name in ("jit", "pjit") and str(eqn.params.get("name", "")).startswith(RULES_PREFIX)
 
 
 def deduplicated(jaxpr):

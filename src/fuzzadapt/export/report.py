@@ -1,9 +1,10 @@
 """``fuzzadapt export SCENARIO --report``: what a reviewer of the exported C asks first, read from
-the generated files: their sizes, the structs' and the state blob's bytes, the step's worst-case
-stack (the estimate the header states and, where gcc is found, ``-fcallgraph-info=su``'s measure),
-and which rules of a MISRA-C:2012-style list the code breaks, where and why: dynamic memory
-(21.3), recursion (17.2), goto (15.1), a single point of exit (15.5), explicit casts (10.x, 11.x),
-lines over 120 characters."""
+the generated files: their sizes, the law's function and those of its rule systems (lines, calls),
+the structs' and the state blob's bytes, the step's worst-case stack (the estimate the header
+states and, where gcc is found, ``-fcallgraph-info=su``'s measure), and which rules of a
+MISRA-C:2012-style list the code breaks, where and why: dynamic memory (21.3), recursion (17.2),
+goto (15.1), a single point of exit (15.5), explicit casts (10.x, 11.x), lines over 120
+characters."""
 
 import re
 import subprocess
@@ -18,14 +19,19 @@ _DEF = re.compile(r"^(?:static\s+)?(?:inline\s+)?(?:const\s+)?[A-Za-z_][\w\s\*]*
 
 
 def functions(source):
-    """``{name: body}`` of the functions defined in a C source (K&R layout: ``{`` on its own line)."""
+    """``{name: body}`` of the functions defined in a C source (K&R layout: ``{`` on its own line; a
+    long head continued on lines indented by eight spaces, as export/wrap.py breaks it)."""
     lines = source.split("\n")
     out, k = {}, 0
     while k < len(lines):
-        m = _DEF.match(lines[k])
-        if m and k + 1 < len(lines) and lines[k + 1] == "{":
-            end = lines.index("}", k + 1)
-            out[m.group(1)] = "\n".join(lines[k + 2:end])
+        head, j = lines[k], k + 1
+        if head[:1].isalpha():
+            while j < len(lines) and lines[j].startswith(" " * 8):
+                head, j = f"{head} {lines[j].strip()}", j + 1
+        m = _DEF.match(head)
+        if m and j < len(lines) and lines[j] == "{":
+            end = lines.index("}", j)
+            out[m.group(1)] = "\n".join(lines[j + 1:end])
             k = end
         else:
             one = re.match(r"^(?:static\s+)?(?:inline\s+)?[\w\s\*]*?\b([A-Za-z_]\w*)\([^;{}]*\)\s*\{(.*)\}\s*$",
@@ -113,7 +119,7 @@ def _rules(csource):
         ("21.3 dynamic memory", "none" if not memory else f"{len(memory)} calls: {sorted(set(memory))}",
          "every array is a fixed-size local or a member of the caller's structs"),
         ("17.2 recursion", "none" if cycle is None else " -> ".join(cycle),
-         "the call graph is a tree: step, its wrappers, the law, the helpers"),
+         "the call graph is a tree: step, its wrappers, the law, its rule systems, the helpers"),
         ("15.1 goto", "none" if not re.search(r"\bgoto\b", code) else "used", "loops and blocks only"),
         ("15.5 one point of exit", "kept" if not multiple else f"broken by {len(multiple)} functions: "
          f"{', '.join(multiple)}",
@@ -128,6 +134,17 @@ def _rules(csource):
     ]
 
 
+def _law_line(csource):
+    """The law's function, its lines and the translated functions it calls (the rule systems'),
+    with their lines and how often the law calls each."""
+    fns = functions(csource.source)
+    law = f"{csource.prefix}_law"
+    body = fns.get(law, "")
+    calls = [(f, len(re.findall(rf"\b{f}\(", body))) for f in csource.arrays if f in fns and f != law]
+    called = ", ".join(f"{f} ({fns[f].count(chr(10)) + 1} lines) {n}x" for f, n in calls if n)
+    return f"  the law: {law}, {body.count(chr(10)) + 1} lines" + (f"; it calls {called}" if called else "")
+
+
 def report_text(csource):
     """The report of a :class:`~.source.CSource`, as text."""
     upper = csource.prefix.upper()
@@ -138,6 +155,7 @@ def report_text(csource):
     lines = [f"{csource.prefix}: the exported controller", "",
              f"sizes: {csource.prefix}.c {len(csource.source.encode())} bytes ({csource.source.count(chr(10))} lines), "
              f"{csource.prefix}.h {len(csource.header.encode())} bytes",
+             _law_line(csource),
              f"  the state: {len(csource.state)} members, {state['double']} bytes ({state['float']} in a float build); "
              f"its blob {blob.group(1) if blob else '?'} bytes",
              f"  the parameters: {len(csource.params)} members; {len(csource.derived)} derived constants "

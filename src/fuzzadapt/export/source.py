@@ -17,8 +17,12 @@
   returning ``<PREFIX>_OK`` or the divergence judge's cause; the state and ``v`` are written only on
   ``<PREFIX>_OK``, as ``OnlineController.step`` keeps its state when it refuses a sample.
 
-The law functions are ``static``; no global is mutable (the constant tables are ``static const``);
-nothing is allocated; arrays are fixed-size locals; only <math.h>, <stdint.h> and <string.h>.
+The law functions are ``static``: ``<prefix>_prepare``, ``<prefix>_law`` and one function per
+distinct rule system that the law calls (``<prefix>_rules_<size>``, :class:`.function.Functions`;
+``FA_NOINLINE``, so that its temporaries live in its own frame, below the law's, as
+:func:`stack_estimate` counts them). No global is mutable (the constant tables are
+``static const``); nothing is allocated; arrays are fixed-size locals; only <math.h>, <stdint.h>
+and <string.h>.
 The source refuses to compile with ``-ffast-math`` or ``-ffinite-math-only`` (they remove the
 NaN and divergence checks).
 """
@@ -29,7 +33,7 @@ import re
 
 import numpy as np
 
-from .function import CFunction, array_elements, destination
+from .function import CFunction, Functions, array_elements, destination
 from .hoist import split
 from .interface import header_text, wrapper_text
 from .layout import Member, member_name, view_of
@@ -38,11 +42,13 @@ from .primitives import HELPERS, helper_text
 from .views import View
 from .wrap import wrap_text
 
-__all__ = ["CSource", "generate", "FRAME_BYTES"]
+__all__ = ["CSource", "generate", "stack_estimate", "FRAME_BYTES", "CALL_BYTES"]
 
 # what the step's frames cost beyond their arrays (return addresses, saved registers, spilled scalars;
 # measured with gcc -O2 -fstack-usage on x86-64: tests/test_export_board.py holds the estimate within 10 %)
-FRAME_BYTES = 400
+FRAME_BYTES = 256
+# what a rule system's function (FA_NOINLINE: a frame of its own) adds beyond its arrays, measured likewise
+CALL_BYTES = 64
 
 
 @dataclasses.dataclass(frozen=True)
@@ -81,8 +87,10 @@ def state_members(parts):
 
 
 def _law(parts, prefix, members, states, statics, helpers):
-    """The law's two functions: ``<prefix>_prepare`` (the parameter-only part, writing
-    ``params->derived``) and ``<prefix>_law`` (one sample of input ``[x, xd]``); the derived members."""
+    """The law's functions: ``<prefix>_prepare`` (the parameter-only part, writing
+    ``params->derived``), those of its rule systems (``<prefix>_rules_<size>``, :class:`.function.Functions`)
+    and ``<prefix>_law`` (one sample of input ``[x, xd]``, calling them): ``(texts, derived members,
+    {function: {C type: elements}}, {function: the functions it calls})``."""
     closed = parts.leaf_jaxpr()
     known = [m for m in members if m.label != "limits.v_max"]
     prepare, step, _ = split(closed, len(known))
@@ -113,7 +121,8 @@ def _law(parts, prefix, members, states, statics, helpers):
                           "The parameter-only part of the law, computed once per parameter update (its results in "
                           "params->derived).")
 
-    law = CFunction("controller", prefix, statics, helpers)
+    functions = Functions("controller", prefix, statics, helpers, storage="FA_NOINLINE static void")
+    law = CFunction("controller", prefix, statics, helpers, functions)
     law.touch(["params", "state", "inp", "out", "next"])
     inp = View(np.dtype(np.float64), (parts.width("yd"),), "inp", 0, (1,))
     outs = law.run(step, reads + [view_of(m, "state") for m in states] + [inp])
@@ -124,11 +133,14 @@ def _law(parts, prefix, members, states, statics, helpers):
     measured = "y" if parts.has_estimator else "x"
     doc = (f"One sample of the law, input [{measured}, xd], output [v, verdict] and the new state: the jaxpr of\n"
            "   fuzzadapt.online.law.law_function, equation by equation (the numbers are the equations' places in\n"
-           "   it, nested calls as outer.inner; the comments above the code name the source lines).")
+           "   it, nested calls as outer.inner; the comments above the code name the source lines); each rule\n"
+           "   system's evaluation is a call of its function above.")
     args = [f"const {prefix}_params *params", f"const {prefix}_state *state", "const fa_real *inp", "fa_real *out",
             f"{prefix}_state *next"]
-    return prep_text, law.text(f"{prefix}_law", args, doc), derived, {
-        f"{prefix}_prepare": array_elements(prep.lines()), f"{prefix}_law": array_elements(law.lines())}
+    texts = [prep_text, *functions.texts.values(), law.text(f"{prefix}_law", args, doc)]
+    arrays = {f"{prefix}_prepare": array_elements(prep.lines()), **functions.arrays,
+              f"{prefix}_law": array_elements(law.lines())}
+    return texts, derived, arrays, {**functions.callees, f"{prefix}_law": law.callees}
 
 
 def _in_double(text):
@@ -169,16 +181,27 @@ def _bytes(elements, real):
     return sum(sizes[c] * n for c, n in elements.items())
 
 
-def stack_estimate(parts, arrays, prefix, states):
-    """The worst-case stack of ``<prefix>_step`` in bytes, for a double and a float build: gcc -O2
-    inlines the law into ``_step_yd_verdict`` and the small wrappers into ``_step``, so it is the
-    law's local arrays, the wrapper's (``inp``, ``out``, the ``next`` state, ``xd``), and
-    :data:`FRAME_BYTES` of return addresses, saved registers and spilled scalars (or, if deeper,
-    the path through the desired state)."""
+def _below(fn, arrays, calls, real):
+    """The stack of the deepest path of calls from the function ``fn``, below its own frame: each
+    callee's arrays and :data:`CALL_BYTES`."""
+    return max([CALL_BYTES + _bytes(arrays[g], real) + _below(g, arrays, calls, real) for g in calls.get(fn, ())]
+               or [0])
+
+
+def stack_estimate(parts, arrays, calls, prefix, states):
+    """The worst-case stack of ``<prefix>_step`` in bytes, for a double and a float build.
+
+    gcc -O2 inlines the law into ``_step_yd_verdict`` and the small wrappers into ``_step``, so the
+    step's frame is the law's local arrays, the wrapper's (``inp``, ``out``, the ``next`` state,
+    ``xd``), and :data:`FRAME_BYTES` of return addresses, saved registers and spilled scalars;
+    below it the deepest of the rule systems' functions that the law calls (``calls``:
+    ``{function: the functions it calls}``; ``FA_NOINLINE``, so each has a frame of its own: its
+    arrays and :data:`CALL_BYTES`). The path through the desired state is taken where it is
+    deeper."""
     out = {}
     for build, real in (("double", 8), ("float", 4)):
         wrapper = real * (parts.width("yd") + parts.out_width() + parts.n + sum(m.size for m in states))
-        law = _bytes(arrays[f"{prefix}_law"], real) + wrapper
+        law = _bytes(arrays[f"{prefix}_law"], real) + wrapper + _below(f"{prefix}_law", arrays, calls, real)
         desired = _bytes(arrays.get(f"{prefix}_desired_law", {}), real) + 8 * parts.n + real * parts.n
         out[build] = int(FRAME_BYTES + max(law, desired))
     return out
@@ -194,11 +217,11 @@ def generate(parts, prefix, *, data=True):
     statics, helpers = {}, set()
     members = param_members(parts)
     states = state_members(parts)
-    prep_text, law_text, derived, arrays = _law(parts, prefix, members, states, statics, helpers)
+    law_texts, derived, arrays, calls = _law(parts, prefix, members, states, statics, helpers)
     desired_text, desired_helpers = "", set()
     if parts.has_reference:
         desired_text, desired_helpers, arrays[f"{prefix}_desired_law"] = _desired(parts, prefix, members, statics)
-    stack = stack_estimate(parts, arrays, prefix, states)
+    stack = stack_estimate(parts, arrays, calls, prefix, states)
     ready = int.from_bytes(hashlib.sha256(("\0".join(f"{m.name}{m.shape}" for m in members + derived)).encode())
                            .digest()[:4], "little") | 1
     from .blob import structure_hash
@@ -210,16 +233,19 @@ def generate(parts, prefix, *, data=True):
          "#include <math.h>", "#include <stdint.h>", "#include <string.h>", "",
          f'#include "{prefix}.h"', "",
          "#if defined(__FAST_MATH__) || (defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__)",
-         f'#error "{prefix}.c: -ffast-math or -ffinite-math-only would remove the NaN and divergence checks"',
+         '#error "-ffast-math or -ffinite-math-only would remove the NaN and divergence checks"',
          "/* build this file without them (-fno-fast-math); the rest of a program may use them */",
          "#endif", "",
          "#ifdef FA_REAL_FLOAT", "#define FA_M(fn) fn##f  /* the float form of a <math.h> function */", "#else",
          "#define FA_M(fn) fn", "#endif", "#define FA_C(x) ((fa_real)(x))  /* a constant, rounded once */",
-         "#define FA_T(x) ((fa_time)(x))  /* a constant of the time and the reference (double) */", ""]
+         "#define FA_T(x) ((fa_time)(x))  /* a constant of the time and the reference (double) */",
+         "#if defined(__GNUC__)  /* a rule system's function: its temporaries in a frame of its own */",
+         "#define FA_NOINLINE __attribute__((noinline))", "#elif defined(_MSC_VER)",
+         "#define FA_NOINLINE __declspec(noinline)", "#else", "#define FA_NOINLINE", "#endif", ""]
     helpers |= {h for h in desired_helpers if h not in ("fa_max", "fa_min", "fa_sign")}
     c += helper_text(helpers) + _time_helpers(desired_helpers)
     c += [""] + [decl for _, decl in statics.values()] + [""]
-    c += [prep_text, law_text, desired_text]
+    c += [*law_texts, desired_text]
     c += wrapper_text(parts, prefix, upper, members, derived, states, ready)
     header = wrap_text(header)
     code = wrap_text("\n".join(c))

@@ -10,7 +10,12 @@ the paper is written here. :class:`Translator` walks a jaxpr in order and asks
 - an equation whose operands are all known here (literals, the jaxpr's constants, their results)
   is evaluated now, by JAX itself, and becomes a constant of the C;
 - the calls (``jit``, ``custom_jvp_call``, ``custom_vjp_call``, ``closed_call``, ``checkpoint``) are
-  inlined, and ``cond``, ``while`` and ``scan`` become C blocks and loops of fixed-size arrays;
+  inlined, but for a rule system's evaluation (the ``jit`` call ``rules_<size>`` of
+  :meth:`fuzzadapt.fuzzy.GridBasis.evaluate`, :func:`.passes.outlined`) where the translator is given
+  the file's functions (:class:`.function.Functions`, the law's): that call becomes a call of a
+  ``static`` C function of its own, one per distinct text (two systems of the same shape share
+  it), its temporaries in its own frame; ``cond``, ``while`` and ``scan`` become C blocks and
+  loops of fixed-size arrays;
 - every value is a :class:`~.views.View`: data movement is a new view of the same array, and an
   elementwise result read once is not stored but written into the loop that reads it (fusion);
 - an update whose operand nothing reads afterwards (``dynamic_update_slice``, ``scatter``, a
@@ -36,7 +41,7 @@ from jax.extend.core import DropVar, Literal
 
 from ..errors import ConfigError
 from .origin import assigned_name, source_of
-from .passes import CALLS, deduplicated, live_equations, split_reductions
+from .passes import CALLS, deduplicated, live_equations, outlined, split_reductions
 from .views import View, c_constant, constant_view, fresh, index_expr, merged_loops, row_major
 
 __all__ = ["Translator", "UnsupportedPrimitiveError", "FOLD_LIMIT"]
@@ -86,13 +91,18 @@ class Translator:
         The prefix of the generated file's names (tables are ``<prefix>_k<n>``).
     helpers : set
         The names of :data:`.primitives.HELPERS` the code uses; the translator adds to it.
+    functions : .function.Functions, optional
+        The file's C functions that the rule systems' calls (:func:`.passes.outlined`) become;
+        None inlines every call.
     """
 
-    def __init__(self, part, statics, prefix, helpers):
+    def __init__(self, part, statics, prefix, helpers, functions=None):
         self.part = part
         self.statics = statics
         self.prefix = prefix
         self.helpers = helpers  # names of the static helper functions used
+        self.functions = functions
+        self.callees = set()  # the names of the file's functions that the body calls
         self.lines = []
         self.depth = 1
         self.loop_depth = 0
@@ -489,7 +499,13 @@ class Translator:
         if name not in CALLS and name not in FUSING and not (name in primitives.ELEMENTWISE and name not in REPEATS):
             ins = [self.stored(v) for v in ins]
         outs = None
-        if name in CALLS:
+        if name in CALLS and self.functions is not None and outlined(eqn):
+            remaining = self.frames[-1][1]
+            needed = [not isinstance(v, DropVar) and remaining.get(v, 0) > 0 for v in eqn.outvars]
+            self.current = f"{number} {eqn.params['name']}"
+            outs = self.functions.call(self, eqn, _inner_jaxpr(eqn), ins, needed)
+            self.current = None
+        elif name in CALLS:
             inner = _inner_jaxpr(eqn)
             if inner is None:
                 self.fail(f"the call `{name}` has no body to inline")

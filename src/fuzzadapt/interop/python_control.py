@@ -12,6 +12,11 @@ fuzzadapt simulates it (docs/semantics.md: RK4 over each period with the control
 from the *sampled* plant, ``plant_iosys(..., dt=ctrl.dt)``, whose update is exactly that; the
 continuous plant, ``dt=0``, is for open-loop use or for your own loop (docs/online.md).
 
+The controller block runs the controller's own engine (``OnlineController(..., engine="c")``: the
+exported C law, a few us an update; the default, the compiled JAX law) or the one ``engine=``
+names, and stops ``input_output_response`` with the OnlineController's DivergenceError at a sample
+the divergence judge refuses (:func:`controller_iosys`).
+
 ::
 
     import control as ct
@@ -38,6 +43,9 @@ try:
 except ImportError as exc:  # pragma: no cover - exercised only without the extra
     raise ImportError("fuzzadapt.interop needs python-control: pip install 'fuzzadapt[control]'") from exc
 
+from ..online import engines
+from ..online.law import verdict_of
+from ..simulation import divergence
 from ..simulation.step import rk4
 
 __all__ = ["controller_iosys", "controller_x0", "plant_iosys", "plant_x0"]
@@ -67,53 +75,120 @@ def controller_x0(ctrl):
     return flats[0].copy()
 
 
-def controller_iosys(ctrl, *, reference="input", name="controller"):
+def controller_iosys(ctrl, *, reference="input", engine=None, name="controller"):
     """An :class:`~fuzzadapt.online.OnlineController`'s law as a discrete-time
     ``control.NonlinearIOSystem`` with ``dt = ctrl.dt``.
 
     State: the adaptive state flattened (:func:`controller_x0`). Update: the Euler step of
-    :meth:`OnlineController.step`; output: its ``v``, from the same compiled call (evaluated once
-    per sample however often python-control asks). ``reference="input"`` (default): inputs
-    ``x1..xn, xd1..xdn``; ``reference="internal"``: inputs ``x1..xn`` only, the desired state being
-    the controller's reference at python-control's ``t``. A controller with an estimator (a rig
-    that measures positions only) takes the measured outputs ``y1..yp`` in place of ``x1..xn``. The OnlineController's own state and
-    time are not touched (the block reads its parameters, so a gain set on it applies).
+    :meth:`OnlineController.step`; output: its ``v``, from the same call (evaluated once per
+    distinct ``(t, x, u)`` however often python-control asks). ``reference="input"`` (default):
+    inputs ``x1..xn, xd1..xdn``; ``reference="internal"``: inputs ``x1..xn`` only, the desired state
+    being the controller's reference at python-control's ``t``. A controller with an estimator (a rig
+    that measures positions only) takes the measured outputs ``y1..yp`` in place of ``x1..xn``. The
+    OnlineController's own state and time are not touched (the block reads its parameters, so a gain
+    set on it applies from the next evaluation).
+
+    ``engine``: what evaluates the law, default the controller's own (:attr:`OnlineController.engine`):
+    ``"jax"``, its compiled XLA law, or ``"c"``, a :class:`~fuzzadapt.online.engines.StepEngine` of
+    the block's own (the exported C through ctypes, built or loaded when the block is made), whose
+    state is set from python-control's state vector before each step and read back after it: the
+    same numbers to about 1e-12 (docs/online.md).
+
+    A sample the simulator's divergence judge refuses (the measured state, the control, a health
+    signal such as zeta beyond its bound, or a new adaptive state that is not finite) makes the
+    block's *update* raise what :meth:`OnlineController.step` raises for it: a
+    :class:`~fuzzadapt.errors.DivergenceError` with the same message (``"diverged at t = 0.4850 s:
+    control v[1] = ..."``, python-control's ``t``), or a ``ValueError`` naming a measurement or
+    desired state that is not finite; so ``input_output_response`` stops at that sample. The output
+    does not raise (python-control evaluates it on provisional inputs while it resolves an
+    interconnection, before the update of the sample on the resolved ones): a refused evaluation's
+    output is 0 (the C engine, like the JAX one, gives no control for a refused sample).
     """
     if reference not in ("input", "internal"):
         raise ValueError(f"`reference` must be 'input' or 'internal', got {reference!r}")
     if reference == "internal" and ctrl.reference is None:
         raise ValueError("the controller has no reference: use reference='input'")
+    engine = ctrl.engine if engine is None else engines.check(engine)
     n, p, m = ctrl.n_states, ctrl.n_inputs, ctrl.n_measured
     mode = "reference" if reference == "internal" else "yd"
-    law = ctrl._law(mode)
     state_names = _leaf_names(ctrl.state)
     if len(state_names) != controller_x0(ctrl).size:
         raise ValueError("the controller's state names do not match its size")
+    compute = _jax_law(ctrl, mode) if engine == "jax" else _engine_law(ctrl, engine)
+    zero = np.zeros(p)
     # python-control asks for the output several times per sample (its fixed-point pass over the
     # interconnection starts from zero inputs, then repeats until nothing changes) and then for
     # the update: remember the last few evaluations so that each distinct one costs one call.
     recent = collections.OrderedDict()
+    seen = [ctrl._params]  # new gains set on ctrl make the remembered evaluations stale
 
     def evaluate(t, xs, u):
         xs = np.asarray(xs, dtype=np.float64)
         u = np.asarray(u, dtype=np.float64)
+        if ctrl._params is not seen[0]:
+            recent.clear()
+            seen[0] = ctrl._params
         key = (float(t), xs.tobytes(), u.tobytes())
         hit = recent.get(key)
         if hit is None:
-            inp = np.concatenate([u[:m], [float(t)]]) if mode == "reference" else u[:m + n]
-            out, new = law(ctrl._params, (xs,), inp)
-            hit = recent[key] = (np.asarray(out)[:p].copy(), np.asarray(new[0]).copy())
+            hit = recent[key] = compute(float(t), xs, *split(u))
             if len(recent) > 4:
                 recent.popitem(last=False)
         return hit
 
+    def split(u):
+        return u[:m], (None if mode == "reference" else u[m:m + n])
+
+    def update(t, xs, u, params):
+        u = np.asarray(u, dtype=np.float64)
+        v, new, verdict = evaluate(t, xs, u)
+        if verdict is not None:  # the words of OnlineController.step (a ValueError for an input not finite)
+            ctrl._refuse(float(t), *(None if a is None else np.array(a, dtype=np.float64) for a in split(u)),
+                         verdict)
+        return new
+
+    def output(t, xs, u, params):
+        v = evaluate(t, xs, u)[0]
+        return zero.copy() if v is None else v
+
     measured = _names("x", n) if ctrl.estimator is None else _names("y", m)
     inputs = measured + ([] if mode == "reference" else _names("xd", n))
-    return ct.NonlinearIOSystem(
-        lambda t, x, u, params: evaluate(t, x, u)[1],
-        lambda t, x, u, params: evaluate(t, x, u)[0],
-        inputs=inputs, outputs=_names("v", p), states=state_names, dt=ctrl.dt, name=name,
-    )
+    return ct.NonlinearIOSystem(update, output, inputs=inputs, outputs=_names("v", p), states=state_names,
+                                dt=ctrl.dt, name=name)
+
+
+def _jax_law(ctrl, mode):
+    """``compute(t, xs, x, yd) -> (v, new_state, verdict)`` on the controller's compiled JAX law
+    (``v`` and ``new_state`` None and the Verdict given when the judge refuses the sample)."""
+    law, p = ctrl._law(mode), ctrl.n_inputs
+
+    def compute(t, xs, x, yd):
+        inp = np.concatenate([x, [t]]) if yd is None else np.concatenate([x, yd])
+        out, new = law(ctrl._params, (xs,), inp)
+        out = np.asarray(out)
+        if out[p] != divergence.Cause.NONE:
+            return None, None, verdict_of(out, p)
+        return out[:p].copy(), np.asarray(new[0]).copy(), None
+
+    return compute
+
+
+def _engine_law(ctrl, name):
+    """The same on a :class:`~fuzzadapt.online.engines.StepEngine` of the block's own: its state set
+    from python-control's, one step, the control and the new state read back."""
+    step = engines.make(name, ctrl)
+    seen = [ctrl._params]
+
+    def compute(t, xs, x, yd):
+        if ctrl._params is not seen[0]:
+            step.set_params(ctrl._params)
+            seen[0] = ctrl._params
+        step.set_state((xs,))
+        if step.step(t, x, yd) != divergence.Cause.NONE:
+            return None, None, step.verdict()
+        return step.control(), np.asarray(step.state_flats()[0]), None
+
+    return compute
 
 
 def _parts(plant, actuator):

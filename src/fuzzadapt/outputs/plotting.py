@@ -213,14 +213,21 @@ def run_figure(result, scenario, span=None):
 
 
 def outcome_map(rows, title="Outcome map"):
-    """One cell per run: rows are scenario x direction, columns option x Nussbaum x dt.
+    """One cell per run: rows are scenario x direction (``+``/``-`` one sign for every channel,
+    ``+-``, ``-+`` a sign per channel), columns option x Nussbaum x dt.
 
     Green: bounded over the horizon (annotated with max |e| over the last 20 s); red: diverged
     (annotated with the time).
     """
     import numpy as np
 
-    row_keys = sorted({(r["scenario"], r["direction"]) for r in rows}, key=lambda k: (k[0], -k[1]))
+    from .directions import direction_key
+
+    def signs(d):  # one sign (D = +-I) first, then the mixed patterns
+        return (0, -d) if isinstance(d, int) else (1, tuple(-s for s in d))
+
+    rows = [r | {"direction": direction_key(r["direction"])} for r in rows]
+    row_keys = sorted({(r["scenario"], r["direction"]) for r in rows}, key=lambda k: (k[0], signs(k[1])))
     col_keys = sorted({(r["option"], r["nussbaum"], r["dt"]) for r in rows}, key=lambda k: (k[0], k[1], k[2]))
     index = {(r["scenario"], r["direction"], r["option"], r["nussbaum"], r["dt"]): r for r in rows}
     fig, ax = plt.subplots(figsize=(max(6, 0.55 * len(col_keys) + 3), 0.5 * len(row_keys) + 2.5),
@@ -233,11 +240,15 @@ def outcome_map(rows, title="Outcome map"):
                 continue
             good = r["bounded"] and r["max_e_last"] is not None and r["max_e_last"] <= 1e-2
             image[i, j] = 2 if good else (1 if r["bounded"] else 0)
-            text = f"{r['max_e_last']:.0e}" if r["bounded"] and r["max_e_last"] is not None else f"{r['t_end']:.0f}s"
+            t_end = r["t_end"]
+            text = (f"{r['max_e_last']:.0e}" if r["bounded"] and r["max_e_last"] is not None
+                    else f"{t_end:.0f}s" if t_end >= 10 else f"{t_end:.1f}s")
             ax.text(j, i, text, ha="center", va="center", fontsize=6)
     cmap = matplotlib.colors.ListedColormap(["#e8a0a0", "#f2e3a0", "#a8d8a0"])
     ax.imshow(image, cmap=cmap, vmin=0, vmax=2, aspect="auto")
-    ax.set_yticks(range(len(row_keys)), [f"{sc} {'+' if d > 0 else '-'}" for sc, d in row_keys], fontsize=7)
+    label = {1: "+", -1: "-"}
+    ax.set_yticks(range(len(row_keys)), [f"{sc} {label[d] if isinstance(d, int) else ''.join(label[s] for s in d)}"
+                                         for sc, d in row_keys], fontsize=7)
     ax.set_xticks(range(len(col_keys)), [f"{o}\n{n} {dt:g}" for o, n, dt in col_keys], fontsize=6, rotation=90)
     ax.set_title(f"{title}\ngreen: bounded, max|e| <= 1e-2 over the closing window (value shown); "
                  "yellow: bounded, larger errors; red: diverged (time shown)", fontsize=8)

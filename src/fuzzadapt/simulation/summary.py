@@ -139,7 +139,13 @@ def summary_chunk(system, bounds, window, t0, dt, stride, n_intervals, carry, ac
         t_fail = jnp.where(on_record.ok, t_end, rec["t"])
         advance = live & verdict.ok
         failed = live & ~verdict.ok
-        carry = jax.tree_util.tree_map(lambda old, new: jnp.where(advance, new, old), carry, new_carry)
+        # a run that does not advance is finished or failed for good: its delay history is never read
+        # again, so it is not held back (selecting it copied the whole buffer, 1.4 MB on delay-deadzone
+        # at 10 kHz, in and back at every interval: 16 us a sample in C)
+        held = {k: v for k, v in carry.items() if k != "history"}
+        carry = jax.tree_util.tree_map(lambda old, new: jnp.where(advance, new, old), held,
+                                       {k: new_carry[k] for k in held}) | (
+            {"history": new_carry["history"]} if "history" in new_carry else {})
         merged = {k: jnp.where(advance, new_acc[k], acc[k]) for k in acc if k not in STATUS}
         merged |= {
             "alive": acc["alive"] & ~failed,

@@ -1,7 +1,9 @@
 """``fuzzadapt study``: the design beyond the paper's 10 seconds, as a campaign.
 
 The grid is the shipped spec ``specs/study.toml``: scenario x robust option x sample period (its
-``[[cases]]``) x control direction x Nussbaum function (its ``[grid]``), 120 s per run, run on the
+``[[cases]]``) x control direction (every sign pattern of Lemma 1's D for the p = 2 plants: I, -I,
+diag(1, -1), diag(-1, 1); a scalar is one sign for every channel) x Nussbaum function (its
+``[grid]``), 120 s per run, run on the
 campaign engine (:mod:`fuzzadapt.campaign`: processes, resumable ``sweep.parquet``). Its metrics are
 the campaign's, accumulated in the loop at every sample, and this module turns each table row into
 the study's row (``max_e_last``, ``max_v``, ``zeta_final``, ``chattering``, ``diverged_at``).
@@ -13,20 +15,22 @@ thing each, and ``recommended`` is the shipped ``<scenario>-robust`` configurati
 
 import dataclasses
 
+from ..outputs.directions import direction_json, direction_key
 from ..outputs.metrics import finite_or_none
 
 __all__ = ["OPTIONS", "NUSSBAUM", "SPEC", "study_spec", "grid", "key", "last_window", "run_study", "study_row"]
 
 SPEC = "study"
 BASES = ("robot-deadzone", "robot-backlash", "delay-deadzone", "delay-backlash")
-DIRECTIONS = (1, -1)
+DIRECTIONS = (1, -1, (1, -1), (-1, 1))  # as direction_key gives them, in the tables' order
+QUICK_DIRECTIONS = (1, -1)
 NUSSBAUM = ("N1", "N2", "N3")
 OPTIONS = ("paper", "smooth", "deadzone", "leakage", "recommended")
 QUICK_HORIZON = 20.0
 
 
 def study_spec(quick=False, horizon=None):
-    """The study's campaign spec. ``quick``: robot-deadzone, both directions, N3, ``paper`` and
+    """The study's campaign spec. ``quick``: robot-deadzone, D = I and D = -I, N3, ``paper`` and
     ``recommended``, both steps, 20 s. ``horizon`` overrides the seconds per run."""
     from ..campaign import load_spec
 
@@ -34,7 +38,9 @@ def study_spec(quick=False, horizon=None):
     if quick:
         cases = tuple(c for c in spec.cases if dict(c.labels)["scenario"] == "robot-deadzone"
                       and dict(c.labels)["option"] in ("paper", "recommended"))
-        grid = tuple((p, ("N3",) if p == "controller.nussbaum" else v) for p, v in spec.grid)
+        quick = {"controller.nussbaum": lambda values: ("N3",),
+                 "plant.direction": lambda values: tuple(d for d in values if _direction(d) in QUICK_DIRECTIONS)}
+        grid = tuple((p, quick.get(p, tuple)(v)) for p, v in spec.grid)
         spec = dataclasses.replace(spec, cases=cases, grid=grid, horizon=QUICK_HORIZON,
                                    data=spec.data | {"quick": True})
     if horizon is not None:
@@ -55,19 +61,31 @@ def grid(quick=False):
 def _point(spec, run):
     labels = dict(next(c for c in spec.cases if c.name == run.case).labels)
     values = dict(run.values)
-    return (labels["scenario"], values["plant.direction"], values["controller.nussbaum"], labels["option"],
-            labels["dt"])
+    return (labels["scenario"], _direction(values["plant.direction"]), values["controller.nussbaum"],
+            labels["option"], labels["dt"])
+
+
+def _direction(value):
+    """A run's direction as the study names it: 1 or -1 where every channel has that sign (D = I,
+    D = -I: the spec's lists of equal signs included), else the tuple of signs."""
+    signs = direction_key(value)
+    if isinstance(signs, tuple) and len(set(signs)) == 1:
+        return signs[0]
+    return signs
 
 
 def _order(point):
     scenario, direction, nussbaum, option, dt = point
-    return (BASES.index(scenario), -direction, NUSSBAUM.index(nussbaum), OPTIONS.index(option), dt)
+    return (BASES.index(scenario), DIRECTIONS.index(_direction(direction)), NUSSBAUM.index(nussbaum),
+            OPTIONS.index(option), dt)
 
 
 def key(run):
-    """The run's name, e.g. ``robot-deadzone_neg_N3_paper_dt0.0001``."""
+    """The run's name, e.g. ``robot-deadzone_neg_N3_paper_dt0.0001`` (``pos``/``neg``: one sign for
+    every channel; ``pn``, ``np``: a sign per channel, D = diag(1, -1), diag(-1, 1))."""
     scenario, direction, nuss, option, dt = run
-    sign = "pos" if direction > 0 else "neg"
+    signs = _direction(direction)
+    sign = ("pos" if signs > 0 else "neg") if isinstance(signs, int) else "".join("p" if s > 0 else "n" for s in signs)
     return f"{scenario}_{sign}_{nuss}_{option}_dt{dt:g}"
 
 
@@ -90,7 +108,7 @@ def study_row(row, point, horizon):
     p = sum(1 for k in row if k.startswith("tv_"))
     t_end = horizon if bounded else float(row["t_diverged"])
     return {
-        "key": key(point), "scenario": point[0], "direction": point[1], "nussbaum": point[2], "option": point[3],
+        "key": key(point), "scenario": point[0], "direction": direction_json(point[1]), "nussbaum": point[2], "option": point[3],
         "dt": point[4], "horizon": horizon, "window": [horizon - last_window(horizon), horizon], "bounded": bounded,
         "message": row["message"], "t_end": t_end, "diverged_at": None if bounded else t_end,
         "max_e_last": finite_or_none(row["max_e"]) if bounded else None,

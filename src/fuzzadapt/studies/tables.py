@@ -1,7 +1,24 @@
 """The studies' tables: ``study.md``, the per-case tables of docs/data/study/study.md, the long runs' and the
 robust configurations' cost tables."""
 
+from ..outputs.directions import direction_key, direction_words
+
 __all__ = ["study_markdown", "study_paper_table", "study_count_table", "long_runs_table", "cost_table"]
+
+
+def _signs(direction):
+    """A study row's direction in short: ``+`` or ``-`` (one sign for every channel), ``+-``, ``-+``
+    (a sign per channel, Lemma 1's D = diag(1, -1), diag(-1, 1))."""
+    key = direction_key(direction)
+    return ("+" if key > 0 else "-") if isinstance(key, int) else "".join("+" if s > 0 else "-" for s in key)
+
+
+def _direction_label(direction):
+    """The paper-table's words: ``paper (D = I)``, ``reversed (D = -I)``, ``D = diag(+1, -1)``."""
+    key = direction_key(direction)
+    if isinstance(key, int):
+        return "paper (D = I)" if key > 0 else "reversed (D = -I)"
+    return direction_words(key)
 
 
 def _num(x, fmt=".2e"):
@@ -33,7 +50,7 @@ def study_markdown(rows, horizon):
         for r in sub:
             outcome = "bounded" if r["bounded"] else f"diverged at {r['t_end']:.2f} s"
             lines.append(
-                f"| {r['scenario']} | {'+' if r['direction'] > 0 else '-'} | {r['nussbaum']} | {r['dt']:g} | {outcome} | "
+                f"| {r['scenario']} | {_signs(r['direction'])} | {r['nussbaum']} | {r['dt']:g} | {outcome} | "
                 f"{_num(r['max_e_last'])} | {_num(r['max_v'], '.3g')} | {_num(r['zeta_final'], '.3g')} | "
                 f"{_num(r['chattering'], '.3g')} |"
             )
@@ -59,33 +76,41 @@ def study_paper_table(rows):
              "|---|---|" + "---|" * len(cols)]
     keys = []
     for r in sub:
-        if (r["scenario"], r["direction"]) not in keys:
-            keys.append((r["scenario"], r["direction"]))
+        if (r["scenario"], direction_key(r["direction"])) not in keys:
+            keys.append((r["scenario"], direction_key(r["direction"])))
     for scenario, direction in keys:
-        label = "paper (D = I)" if direction > 0 else "reversed (D = -I)"
-        cells = [_cell(next((r for r in sub if r["scenario"] == scenario and r["direction"] == direction
+        label = _direction_label(direction)
+        cells = [_cell(next((r for r in sub if r["scenario"] == scenario and direction_key(r["direction"]) == direction
                              and r["nussbaum"] == n and r["dt"] == dt), None)) for n, dt in cols]
         lines.append(f"| {scenario} | {label} | " + " | ".join(cells) + " |")
     return lines
 
 
 def study_count_table(rows, max_e=1e-2):
-    """Per option and Nussbaum function x dt: runs bounded with max |e_i| <= ``max_e`` over the
-    closing window (and, in brackets, runs bounded at all)."""
+    """Per option, for D = +-I (one sign for every channel, the paper's Assumption 3(a)) and for the
+    mixed patterns apart, and per Nussbaum function x dt: runs bounded with max |e_i| <= ``max_e``
+    over the closing window (and, in brackets, runs bounded at all), of how many."""
     cols = [(n, dt) for dt in sorted({r["dt"] for r in rows}) for n in sorted({r["nussbaum"] for r in rows})]
     options = []
     for r in rows:
         if r["option"] not in options:
             options.append(r["option"])
-    lines = ["| option | " + " | ".join(f"{n}, {dt:.0e}".replace("e-0", "e-") for n, dt in cols) + " |",
-             "|---|" + "---|" * len(cols)]
+
+    def uniform(r):
+        return isinstance(direction_key(r["direction"]), int)
+
+    kinds = [(label, test) for label, test in (("D = +-I", uniform), ("mixed D", lambda r: not uniform(r)))
+             if any(test(r) for r in rows)]
+    lines = ["| option | directions | " + " | ".join(f"{n}, {dt:.0e}".replace("e-0", "e-") for n, dt in cols) + " |",
+             "|---|---|" + "---|" * len(cols)]
     for option in options:
-        cells = []
-        for n, dt in cols:
-            sub = [r for r in rows if r["option"] == option and r["nussbaum"] == n and r["dt"] == dt]
-            good = sum(1 for r in sub if r["bounded"] and r["max_e_last"] is not None and r["max_e_last"] <= max_e)
-            cells.append(f"{good} ({sum(r['bounded'] for r in sub)} bounded)")
-        lines.append(f"| `{option}` | " + " | ".join(cells) + " |")
+        for label, test in kinds:
+            cells = []
+            for n, dt in cols:
+                sub = [r for r in rows if r["option"] == option and r["nussbaum"] == n and r["dt"] == dt and test(r)]
+                good = sum(1 for r in sub if r["bounded"] and r["max_e_last"] is not None and r["max_e_last"] <= max_e)
+                cells.append(f"{good} of {len(sub)} ({sum(r['bounded'] for r in sub)} bounded)")
+            lines.append(f"| `{option}` | {label} | " + " | ".join(cells) + " |")
     return lines
 
 

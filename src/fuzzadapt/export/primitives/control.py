@@ -12,9 +12,17 @@ __all__ = []
 
 
 def _carry(tr, views):
-    """Mutable copies of ``views`` (a loop's carry)."""
-    out = []
+    """Mutable slots for a loop's carry ``views``: the array of an initial value that nothing reads
+    after the loop (:meth:`~..translate.Translator.donatable`) is the slot itself, as XLA's loops
+    update a donated buffer (the delay history of a record interval's steps: 1.4 MB on
+    delay-deadzone, copied in and out at every interval before); any other value is copied."""
+    out, donated = [], set()
     for v in views:
+        if not v.scalar and v.size and v.contiguous() and v.offset == 0 and v.base not in donated \
+                and not any(v.base in w.bases() for w in views if w is not v) and tr.donatable(v, rescue=False):
+            donated.add(v.base)
+            out.append(tr.in_place(v))
+            continue
         c = tr.declare(v.dtype, v.shape, "c", init=None if v.size != 1 else tr.element(v, [], (0,) * len(v.shape)))
         if not c.scalar and c.size:
             tr.copy_into(c, v)
