@@ -414,3 +414,14 @@ def test_each_generation_s_best_is_screened_on_long_runs_and_failed_if_they_dive
     failed = [t for t in out.trials if t.value is None]
     assert len(failed) == 1 and len(out.trials) == 8  # the screened best, failed; the others stand
     assert out.best is not None and out.best_value == min(t.value for t in out.trials if t.value is not None)
+
+
+def test_show_gives_every_default_its_source():
+    # issue 34: a value no file writes is shown too, with the schema table that defines it
+    from fuzzadapt.config.origins import show_text
+
+    lines = {line.split(" = ")[0]: line for line in show_text("robot-deadzone").splitlines()}
+    assert lines["controller.modifications.k0_bound"].endswith("# default of ModificationsSpec.k0_bound "
+                                                               "(fuzzadapt.config.schema)")
+    assert "= inf" in lines["controller.modifications.k0_bound"]
+    assert lines["plant.m1"].endswith("robot-deadzone.toml:17")  # a file's value keeps its line

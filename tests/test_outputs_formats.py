@@ -223,3 +223,24 @@ def test_a_region_whose_name_begins_another_is_told_apart(tmp_path):
     doc.write_text("<!-- generated: t-1khz-ablation -->\nb\n<!-- end: t-1khz-ablation -->\n")
     with pytest.raises(ConfigError, match="no generated region `t-1khz`"):
         check_regions(doc, ["t-1khz"])
+
+
+def test_the_engineer_figure_gives_u_its_own_axis_where_v_dwarfs_it():
+    """issue 34: a command the actuator clips (|v| up to hundreds, |u| <= 20) drew u as a flat line
+    beside v; u now has a right axis of its own there, and shares v's where the scales are alike."""
+    from fuzzadapt.config import build, load_scenario
+    from fuzzadapt.outputs.plotting import run_figure
+    from fuzzadapt.simulation import simulate
+
+    def input_axes(sets):
+        scenario = load_scenario("robot-deadzone-robust-1khz", sets)
+        loop, x0 = build(scenario)
+        result = simulate(loop, x0, t_final=0.5, dt=1e-3, progress=False)
+        fig = run_figure(result, scenario)
+        twins = [ax for ax in fig.axes if "delivered" in ax.get_ylabel()]
+        return result, twins
+
+    result, twins = input_axes(("conditions.u_max=[2,2]",))
+    assert np.max(np.abs(result.signals["v_max"])) > 5 * 2.0 and len(twins) == 2
+    _, twins = input_axes(())
+    assert twins == []  # u and v alike in scale: one axis

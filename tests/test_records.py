@@ -64,6 +64,8 @@ def test_chattering_is_said_for_the_sign_law_only(runs):
     assert all(c["ratio"] > 1000 and c["band"] > 1.0 for c in entries)
     line = chattering_line(coarse)
     assert line.startswith("chattering over [1, 2] s: v1 travels") and "record interval" in line
+    assert "units of v1 per second" in line  # no [units]: v's own unit, not 1/s
+    assert "N m per second" in chattering_line(coarse, units=["N m", "N m"])
     assert paper_metrics(coarse)["chattering"] == entries
 
     system, x0 = build(load_scenario("robot-deadzone-robust"))

@@ -140,16 +140,37 @@ def inherited_tables(source):
 
 
 def show_text(source, overrides=()):
-    """The resolved scenario as ``path = value  # origin`` lines, grouped by table; a scenario
+    """The resolved scenario as ``path = value  # origin`` lines, grouped by table, then each default
+    no file gives (``# default of Table.field``: issue 34, every value with its source); a scenario
     that does not validate is a :class:`ConfigError`, as for ``run``."""
     from .scenario import parse_scenario
 
     data, label, found = origins(source, overrides)
-    parse_scenario(data, label)
-    out = [f"# {label}, resolved: each value with the file and line (or --set) it comes from"]
+    scenario = parse_scenario(data, label)
+    out = [f"# {label}, resolved: each value with the file and line (or --set) it comes from; then each default "
+           "no file gives, with the schema table that defines it"]
     for path, value in _leaves(data):
         out.append(f"{format_path(path)} = {_inline(value)}  # {found[path]}")
+    given = {path for path, _ in _leaves(data)}
+    for path, value in _leaves(scenario.model_dump(by_alias=True, exclude_none=True)):
+        if path not in given and not any(path[:k] in given for k in range(1, len(path))):
+            out.append(f"{format_path(path)} = {_inline(value)}  # default of {_owner(scenario, path)}")
     return "\n".join(out)
+
+
+def _owner(model, path):
+    """``Class.field`` of the schema model that defines the leaf at ``path`` (TOML keys: aliases)."""
+    for key in path[:-1]:
+        model = getattr(model, _field(model, key))
+    return f"{type(model).__name__}.{_field(model, path[-1])} (fuzzadapt.config.schema)"
+
+
+def _field(model, key):
+    """The field of ``model`` that the TOML key ``key`` names (its alias or its name)."""
+    for name, info in type(model).model_fields.items():
+        if key in (name, info.alias):
+            return name
+    return key
 
 
 def _inline(value):

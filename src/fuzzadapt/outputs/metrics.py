@@ -115,8 +115,10 @@ def chattering(result, ratio=CHATTER_RATIO):
     return out
 
 
-def chattering_line(result, entries=None):
-    """One line saying that and how the control chatters, or None: what ``fuzzadapt run`` prints."""
+def chattering_line(result, entries=None, units=None):
+    """One line saying that and how the control chatters, or None: what ``fuzzadapt run`` prints.
+    ``units``: the inputs' units (the scenario's ``[units] inputs``), said with each rate (N m per
+    second) and peak; without them, "units of v_i per second"."""
     entries = chattering(result) if entries is None else entries
     if not entries:
         return None
@@ -124,8 +126,10 @@ def chattering_line(result, entries=None):
     record_dt = float(result.t[1] - result.t[0]) if result.t.size > 1 else result.dt
     parts = []
     for c in entries:
-        text = (f"v{c['output']} travels {c['rate']:.3g} per second, {c['ratio']:.3g} times its peak "
-                f"|v{c['output']}| = {c['peak']:.3g}")
+        i = c["output"] - 1
+        unit = f" {units[i]}" if units is not None and i < len(units) and units[i] else ""
+        text = (f"v{c['output']} travels {c['rate']:.3g}{unit or ' units of v' + str(c['output'])} per second, "
+                f"{c['ratio']:.3g} times its peak |v{c['output']}| = {c['peak']:.3g}{unit}")
         if record_dt > result.dt * (1 + 1e-9):
             text += f" (it spans {c['band']:.3g} on average within a {record_dt * 1e3:g} ms record interval)"
         parts.append(text)

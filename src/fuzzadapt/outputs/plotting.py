@@ -149,6 +149,27 @@ def _band(ax, t, result, name, i, mask, style, label, color):
     ax.plot(t, sig[f"{name}_mean"][mask, i], style, lw=1.0, color=color, label=f"{label}: mean per interval")
 
 
+#: v and u share an axis unless the larger one's range over the drawn span is this many times the other's
+APART = 5.0
+
+
+def _apart(result, a, b, i, mask):
+    """Whether signals ``a`` and ``b`` (``"v"``, ``"u"``) of input ``i`` differ in scale by more than
+    :data:`APART` over ``mask`` (from every sample where the bands exist): one would draw flat beside
+    the other."""
+    import numpy as np
+
+    def scale(name):
+        sig = result.signals
+        values = (np.concatenate([sig[f"{name}_min"][mask, i], sig[f"{name}_max"][mask, i]]) if f"{name}_min" in sig
+                  else getattr(result, name)[mask, i])
+        values = values[np.isfinite(values)]
+        return float(np.max(np.abs(values))) if values.size else 0.0
+
+    sa, sb = scale(a), scale(b)
+    return min(sa, sb) > 0 and max(sa, sb) > APART * min(sa, sb)
+
+
 def _unit(units, key, i=None):
     """`` [unit]`` for an axis label, from the scenario's ``[units]`` (empty where none is given)."""
     if units is None:
@@ -162,7 +183,8 @@ def _unit(units, key, i=None):
 def run_figure(result, scenario, span=None):
     """The figure an engineer reads: per output (a row), y and y_d; |e| on a log axis (the
     largest over each record interval); v commanded and u delivered (after the actuator) as the
-    mean line with the min-max band over every sample; and, for a controller with a Nussbaum gain,
+    mean line with the min-max band over every sample, u on a right axis of its own where the two
+    differ in scale by more than :data:`APART` (a command the actuator clips); and, for a controller with a Nussbaum gain,
     zeta and N(zeta) in a last row. Units from the scenario's ``[units]``; legends outside the data.
     ``span`` ``(t0, t1)``: draw that time span only."""
     import numpy as np
@@ -177,6 +199,7 @@ def run_figure(result, scenario, span=None):
     fig, axes = plt.subplots(rows, 3, figsize=(15, 2.8 * rows + 0.8), squeeze=False, constrained_layout=True)
     every = result.window(*span) if span is not None else np.ones(result.t.size, dtype=bool)
     t = result.t[every]
+    twins = {}  # an inputs axis -> the right axis that holds u
     for i, state in enumerate(offsets(result.relative_degrees)):
         ax = axes[i][0]
         ax.plot(t, result.y[every, i], color="C0", lw=1.2, label=f"y{i + 1}")
@@ -189,9 +212,21 @@ def run_figure(result, scenario, span=None):
         ax.semilogy(t, np.where(worst > 0, worst, np.nan), color="C3", lw=1.0, label=f"|e{i + 1}| (max per interval)")
         ax.set_ylabel(f"|e{i + 1}|{_unit(units, 'states', state)}")
         ax = axes[i][2]
-        _band(ax, t, result, "u", i, every, "-", f"u{i + 1} delivered", "C2")
         _band(ax, t, result, "v", i, every, "-", f"v{i + 1} commanded", "C0")
-        ax.set_ylabel(f"input {i + 1}{_unit(units, 'inputs', i)}")
+        unit = _unit(units, "inputs", i)
+        ax.set_ylabel(f"input {i + 1}{unit}")
+        if _apart(result, "v", "u", i, every):
+            # v far larger than u (a command the actuator clips): u on its own axis, or it draws flat
+            twin = ax.twinx()
+            _band(twin, t, result, "u", i, every, "-", f"u{i + 1} delivered (right axis)", "C2")
+            twin.set_ylabel(f"u{i + 1} delivered{unit}", color="C2")
+            twin.tick_params(axis="y", colors="C2")
+            ax.set_zorder(twin.get_zorder() + 1)  # v drawn over u, the left axis' background cleared
+            ax.patch.set_visible(False)
+            twins[ax] = twin
+        else:
+            _band(ax, t, result, "u", i, every, "-", f"u{i + 1} delivered", "C2")
+        ax.set_ylabel(f"input {i + 1}{unit}" + (", v commanded" if ax in twins else ""))
     if nussbaum:
         ax = axes[p][0]
         ax.plot(t, result.zeta[every], color="C4", lw=1.2, label="zeta")
@@ -206,7 +241,12 @@ def run_figure(result, scenario, span=None):
                 continue
             ax.set_xlabel(time)
             ax.grid(alpha=0.3)
-            ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, borderaxespad=0)
+            handles, labels = ax.get_legend_handles_labels()
+            if ax in twins:
+                more = twins[ax].get_legend_handles_labels()
+                handles, labels = handles + more[0], labels + more[1]
+            ax.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.24 if ax in twins else 1.01, 1.0),
+                      fontsize=8, borderaxespad=0)
     status = "" if result.success else f"  [{result.message}]"
     fig.suptitle(_plain(scenario.title or scenario.name) + _plain(status), **PLAIN)
     return fig

@@ -38,7 +38,8 @@ def run_command(scenario, out, *, t_final=None, dt=None, overrides=(), figure="a
     echo(summary)
     if result.t.size:
         echo(transient_line(m))
-    line = chattering_line(result, m["chattering"])
+    units = spec.units.inputs if spec.units is not None else None
+    line = chattering_line(result, m["chattering"], units)
     if line is not None:
         echo(line)
     echo(f"wrote {', '.join(str(p) for p in outcome.files)}")
