@@ -51,6 +51,20 @@ def test_robust_1khz_preset_on_the_robot_is_the_shipped_configuration(tmp_path):
     assert _close(a, b), {k: (a[k], b[k]) for k in a if not _close(a[k], b[k])}
 
 
+def test_recommended_1khz_preset_on_the_robot_is_the_shipped_recommendation_but_one_dead_zone(tmp_path):
+    """issue 34: the preset of the 1 kHz recommendation (a direction search switched per channel, the
+    robust gain bounded) gives back robot-deadzone-recommended-1khz on the robot, every value within
+    0.1 %, except the adaptation dead-zones: the presets' floor of 0.45 of one sample's step of S
+    (0.0466 and 0.0310) is above the shipped 0.03."""
+    preset = load_scenario(str(_preset_file(tmp_path, "robot-deadzone", "recommended-1khz"))).controller
+    shipped = load_scenario("robot-deadzone-recommended-1khz").controller
+    a, b = preset.model_dump(), shipped.model_dump()
+    da, db = a["modifications"].pop("deadzone"), b["modifications"].pop("deadzone")
+    assert _close(a, b), {k: (a[k], b[k]) for k in a if not _close(a[k], b[k])}
+    assert db == [0.03, 0.03] and _close(da, [0.04657, 0.03105])
+    assert a["modifications"]["direction_search"] == "hysteresis-channels" and a["modifications"]["k0_bound"] == 8.0
+
+
 def test_robust_preset_at_10khz_is_robot_deadzone_robust(tmp_path):
     path = _write(tmp_path / "p.toml", 'base = "robot-deadzone"\nname = "p"\n[controller]\npreset = "robust"\n')
     a = load_scenario(str(path)).controller.model_dump()

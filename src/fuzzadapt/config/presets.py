@@ -103,6 +103,8 @@ class Preset:
     modifications: bool = True
     scaled_by_dt: bool = True     # widths and dead-zones follow the sample rate (not the paper's)
     capped: bool = True           # the per-sample caps on k1 and gamma1 (not the paper's laws as written)
+    switching: dict | None = None  # a hysteresis-switching direction search (direction_search, switch_*)
+    k0_bound_rate: float = math.inf  # k0_bound = k0_bound_rate / kappa, as k1 (inf: no projection)
 
 
 PRESETS = {
@@ -121,6 +123,14 @@ PRESETS = {
         robust="tanh", lambda_rate=8.0, k1_rate=8.0 * ROBOT_KAPPA, gamma1_rate=100.0 * ROBOT_KAPPA,
         gamma0_rate=5.0 * ROBOT_KAPPA, sigma=0.05, width=0.2, dt0=1e-3, deadzone=0.05, zeta_gain=0.01,
         zeta_limit=1.5, zeta_deadzone=0.2),
+    "recommended-1khz": Preset(
+        "recommended-1khz", "robot-deadzone-recommended-1khz: the 1 kHz recommendation, a direction search "
+        "switched per channel (every sign pattern of D) and a bounded robust gain",
+        robust="tanh", lambda_rate=16.0, k1_rate=8.0 * ROBOT_KAPPA, gamma1_rate=100.0 * ROBOT_KAPPA,
+        gamma0_rate=5.0 * ROBOT_KAPPA, sigma=0.05, width=0.2, dt0=1e-3, deadzone=0.03, zeta_gain=0.01,
+        zeta_limit=1.5, zeta_deadzone=0.2, k0_bound_rate=8.0 * ROBOT_KAPPA,
+        switching={"direction_search": "hysteresis-channels", "switch_gain": 3.0, "switch_dwell": 0.002,
+                   "switch_ratio": 2.0, "switch_reset": True}),
 }
 
 
@@ -334,6 +344,10 @@ def resolve(name, scales):
                     for s, ns, st in zip(scales.s_scale, noise_s, step)]
         out["modifications"] = {"deadzone": deadzone, "zeta_gain": pre.zeta_gain, "zeta_limit": pre.zeta_limit,
                                 "zeta_deadzone": _round(max(pre.zeta_deadzone * s_mid, 2 * NOISE_FACTOR * max(noise_s)))}
+        if pre.k0_bound_rate != math.inf:
+            out["modifications"]["k0_bound"] = _round(pre.k0_bound_rate / kappa)
+        if pre.switching is not None:
+            out["modifications"] |= dict(pre.switching)
     return out
 
 
