@@ -11,7 +11,7 @@ figures otherwise; N/A without ``u_max``.
 
 import numpy as np
 
-from .results import NA, PASS, WARN, CheckResult, nums
+from .results import NA, PASS, WARN, CheckResult, nums, vec
 
 __all__ = ["check_commands", "LIMIT_SHARE"]
 
@@ -32,9 +32,9 @@ def check_commands(loop, result, run_seconds):
     ev = {"u_max": nums(u_max), "peak_v": nums(peak), "sat_time": nums(share), "run_seconds": float(run_seconds),
           "window": list(result.metrics.get("window", ())), "success": bool(result.success)}
     ratio = peak / u_max
-    judged = (f"at the limit {_list(100 * share, '.0f')} % of the window" if np.all(np.isfinite(share))
+    judged = (f"at the limit {vec(100 * share, '.0f')} % of the window" if np.all(np.isfinite(share))
               else "the share at the limit not judged (the run ended before its window)")
-    said = f"{run_seconds:g} s run: peak |v| = {_list(peak)} ({_list(ratio, '.2g')}x u_max = {_list(u_max)}), {judged}"
+    said = f"{run_seconds:g} s run: peak |v| = {vec(peak)} ({vec(ratio, '.2g')}x u_max = {vec(u_max)}), {judged}"
     if not result.success:
         return CheckResult(name, assumption, WARN, f"{said}; the run {result.message}", ev)
     over = [i for i in range(u_max.size) if np.isfinite(share[i]) and share[i] > LIMIT_SHARE]
@@ -45,7 +45,3 @@ def check_commands(loop, result, run_seconds):
                            "window (the command asks more than the actuator gives: lower gains, a limit-aware law "
                            "with `modifications.limit_aware`, or a larger actuator)", ev)
     return CheckResult(name, assumption, PASS, said, ev)
-
-
-def _list(values, fmt=".3g"):
-    return "[" + ", ".join(format(float(v), fmt) for v in np.ravel(values)) + "]"

@@ -42,9 +42,9 @@ def nums(values):
     return [num(v) for v in np.asarray(values, dtype=float).ravel()]
 
 
-def vec(values):
-    """A short text form of a vector: ``[0.5, -1.23, 2]``."""
-    return "[" + ", ".join(f"{float(v):.3g}" for v in np.asarray(values, dtype=float).ravel()) + "]"
+def vec(values, fmt=".3g"):
+    """A short text form of a vector: ``[0.5, -1.23, 2]`` (each entry as ``fmt``)."""
+    return "[" + ", ".join(format(float(v), fmt) for v in np.asarray(values, dtype=float).ravel()) + "]"
 
 
 def failures(results):

@@ -6,7 +6,7 @@ import itertools
 
 import numpy as np
 
-__all__ = ["direction_key", "direction_json", "direction_words", "sign_patterns"]
+__all__ = ["direction_key", "direction_json", "direction_words", "direction_signs", "sign_patterns"]
 
 
 def direction_key(value):
@@ -34,6 +34,13 @@ def direction_words(value):
     if all(s < 0 for s in key):
         return "D = -I"
     return "D = diag(" + ", ".join(f"{s:+d}" for s in key) + ")"
+
+
+def direction_signs(value):
+    """A direction in short, as tables and figures label it: ``+`` or ``-`` (one sign for every
+    channel), ``+-``, ``-+`` (a sign per channel: D = diag(1, -1), diag(-1, 1))."""
+    key = direction_key(value)
+    return "".join("+" if s > 0 else "-" for s in ((key,) if isinstance(key, int) else key))
 
 
 def sign_patterns(p):

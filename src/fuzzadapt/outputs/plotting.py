@@ -261,13 +261,13 @@ def outcome_map(rows, title="Outcome map"):
     """
     import numpy as np
 
-    from .directions import direction_key
+    from .directions import direction_key, direction_signs
 
-    def signs(d):  # one sign (D = +-I) first, then the mixed patterns
+    def order(d):  # one sign (D = +-I) first, then the mixed patterns
         return (0, -d) if isinstance(d, int) else (1, tuple(-s for s in d))
 
     rows = [r | {"direction": direction_key(r["direction"])} for r in rows]
-    row_keys = sorted({(r["scenario"], r["direction"]) for r in rows}, key=lambda k: (k[0], signs(k[1])))
+    row_keys = sorted({(r["scenario"], r["direction"]) for r in rows}, key=lambda k: (k[0], order(k[1])))
     col_keys = sorted({(r["option"], r["nussbaum"], r["dt"]) for r in rows}, key=lambda k: (k[0], k[1], k[2]))
     index = {(r["scenario"], r["direction"], r["option"], r["nussbaum"], r["dt"]): r for r in rows}
     fig, ax = plt.subplots(figsize=(max(6, 0.55 * len(col_keys) + 3), 0.5 * len(row_keys) + 2.5),
@@ -286,9 +286,7 @@ def outcome_map(rows, title="Outcome map"):
             ax.text(j, i, text, ha="center", va="center", fontsize=6)
     cmap = matplotlib.colors.ListedColormap(["#e8a0a0", "#f2e3a0", "#a8d8a0"])
     ax.imshow(image, cmap=cmap, vmin=0, vmax=2, aspect="auto")
-    label = {1: "+", -1: "-"}
-    ax.set_yticks(range(len(row_keys)), [f"{sc} {label[d] if isinstance(d, int) else ''.join(label[s] for s in d)}"
-                                         for sc, d in row_keys], fontsize=7)
+    ax.set_yticks(range(len(row_keys)), [f"{sc} {direction_signs(d)}" for sc, d in row_keys], fontsize=7)
     ax.set_xticks(range(len(col_keys)), [f"{o}\n{n} {dt:g}" for o, n, dt in col_keys], fontsize=6, rotation=90)
     ax.set_title(f"{title}\ngreen: bounded, max|e| <= 1e-2 over the closing window (value shown); "
                  "yellow: bounded, larger errors; red: diverged (time shown)", fontsize=8)

@@ -1,16 +1,9 @@
 """The studies' tables: ``study.md``, the per-case tables of docs/data/study/study.md, the long runs' and the
 robust configurations' cost tables."""
 
-from ..outputs.directions import direction_key, direction_words
+from ..outputs.directions import direction_key, direction_signs, direction_words
 
 __all__ = ["study_markdown", "study_paper_table", "study_count_table", "long_runs_table", "cost_table"]
-
-
-def _signs(direction):
-    """A study row's direction in short: ``+`` or ``-`` (one sign for every channel), ``+-``, ``-+``
-    (a sign per channel, Lemma 1's D = diag(1, -1), diag(-1, 1))."""
-    key = direction_key(direction)
-    return ("+" if key > 0 else "-") if isinstance(key, int) else "".join("+" if s > 0 else "-" for s in key)
 
 
 def _direction_label(direction):
@@ -50,7 +43,7 @@ def study_markdown(rows, horizon):
         for r in sub:
             outcome = "bounded" if r["bounded"] else f"diverged at {r['t_end']:.2f} s"
             lines.append(
-                f"| {r['scenario']} | {_signs(r['direction'])} | {r['nussbaum']} | {r['dt']:g} | {outcome} | "
+                f"| {r['scenario']} | {direction_signs(r['direction'])} | {r['nussbaum']} | {r['dt']:g} | {outcome} | "
                 f"{_num(r['max_e_last'])} | {_num(r['max_v'], '.3g')} | {_num(r['zeta_final'], '.3g')} | "
                 f"{_num(r['chattering'], '.3g')} |"
             )
