@@ -48,7 +48,7 @@ static void fa_robot_deadzone_prepare(fa_robot_deadzone_params *params)
     /* v4: written into params->derived.c2 */
     params->derived.c2[0] = params->controller_lam[1];
     params->derived.c2[1] = v3;
-    /* controllers/base.py:169 (ControllerMixin._theta_laws.<locals>.<genexpr>) */
+    /* controllers/base.py:193 (ControllerMixin._theta_laws.<locals>.<genexpr>) */
     fa_real v9 = (-params->controller_sigma[0]);  /* 23 neg */
     fa_real v10 = (v9 * params->controller_gamma1[0]);  /* 26 mul */
     fa_real v11 = (-params->controller_sigma[1]);  /* 31 neg */
@@ -350,7 +350,7 @@ static void fa_robot_deadzone_law(const fa_robot_deadzone_params *params, const 
     (void)inp;
     (void)out;
     (void)next;
-    /* controllers/base.py:134 (ControllerMixin.filtered_error) */
+    /* controllers/base.py:142 (ControllerMixin.filtered_error) */
     fa_real v2[4];  /* 2 sub */
     for (int i0 = 0; i0 < 4; ++i0) {
         v2[i0] = (inp[i0 + 4] - inp[i0]);
@@ -374,7 +374,7 @@ static void fa_robot_deadzone_law(const fa_robot_deadzone_params *params, const 
     fa_real v8 = (state->zeta * state->zeta);  /* 10 integer_pow */
     fa_real v9 = FA_M(exp)(v8);  /* 11 exp */
     fa_real v10 = (v7 * v9);  /* 12 mul */
-    /* controllers/base.py:218 (SearchedDirection.searched) */
+    /* controllers/base.py:242 (SearchedDirection.searched) */
     fa_real gain_11 = (-v10);  /* 13 neg */
     /* controllers/robust.py:46 (RobustTerm.__call__) */
     fa_real v13[2];  /* 15 sign */
@@ -399,12 +399,12 @@ static void fa_robot_deadzone_law(const fa_robot_deadzone_params *params, const 
         v23 = v23 + (((state->theta_1_chunks_0[i0] * psi_15[i0]) + (state->theta_1_chunks_1[i0] * psi_16[i0])) +
                 (state->theta_1_chunks_2[i0] * psi_17[i0]));
     }
-    /* controllers/laws.py:39 (sequential_control) */
+    /* controllers/laws.py:42 (sequential_control) */
     fa_real b_24 = (state->k0[1] * v13[1]);  /* 36 mul */
     fa_real b_25 = (v23 + b_24);  /* 37 add */
     fa_real b_26 = (params->controller_k1[1] * v5[1]);  /* 40 mul */
     fa_real b_27 = (b_25 + b_26);  /* 41 add */
-    /* controllers/laws.py:40 (sequential_control) */
+    /* controllers/laws.py:43 (sequential_control) */
     fa_real v_28 = (gain_11 * b_27);  /* 44 mul */
     /* controllers/approximator.py:67 (FuzzyApproximator._inputs) */
     fa_real v29[5];  /* 53 stack */
@@ -435,21 +435,21 @@ static void fa_robot_deadzone_law(const fa_robot_deadzone_params *params, const 
                 (state->theta_0_chunks_6[i0] * psi_36[i0])) + (state->theta_0_chunks_7[i0] * psi_37[i0])) +
                 (state->theta_0_chunks_8[i0] * psi_38[i0]));
     }
-    /* controllers/laws.py:39 (sequential_control) */
+    /* controllers/laws.py:42 (sequential_control) */
     fa_real b_57 = (state->k0[0] * v13[0]);  /* 77 mul */
     fa_real b_58 = (v56 + b_57);  /* 78 add */
     fa_real b_59 = (params->controller_k1[0] * v5[0]);  /* 81 mul */
     fa_real b_60 = (b_58 + b_59);  /* 82 add */
-    /* controllers/laws.py:40 (sequential_control) */
-    fa_real v_61 = (gain_11 * b_60);  /* 85 mul */
     /* controllers/laws.py:43 (sequential_control) */
+    fa_real v_61 = (gain_11 * b_60);  /* 85 mul */
+    /* controllers/laws.py:46 (sequential_control) */
     fa_real v62[2];  /* 86 stack */
     v62[0] = v_61;
     v62[1] = v_28;
     fa_real v63[2];  /* 87 stack */
     v63[0] = b_60;
     v63[1] = b_27;
-    /* controllers/modifications.py:202 (Modifications.active) */
+    /* controllers/modifications.py:278 (Modifications.active) */
     fa_real on_65[2];  /* 88 abs */
     for (int i0 = 0; i0 < 2; ++i0) {
         on_65[i0] = FA_M(fabs)(v5[i0]);
@@ -458,7 +458,7 @@ static void fa_robot_deadzone_law(const fa_robot_deadzone_params *params, const 
     for (int i0 = 0; i0 < 2; ++i0) {
         on_68[i0] = ((fa_real)((uint8_t)(on_65[i0] > params->controller_modifications_deadzone[i0])));
     }
-    /* controllers/base.py:169 (ControllerMixin._theta_laws.<locals>.<genexpr>) */
+    /* controllers/base.py:193 (ControllerMixin._theta_laws.<locals>.<genexpr>) */
     fa_real v69 = FA_M(fabs)(v5[0]);  /* 93 abs */
     fa_real v70 = (params->derived.c4 * v69);  /* 94 mul */
     fa_real v71 = (params->controller_gamma1[0] * v5[0]);  /* 97 mul */
@@ -476,7 +476,7 @@ static void fa_robot_deadzone_law(const fa_robot_deadzone_params *params, const 
     fa_real v135 = (v133 - v134);  /* 174 sub */
     /* controllers/update.py:119 (SampledLaw.advance.<locals>.<lambda>) */
     /* new_138: written into next->k0 */
-    /* with controllers/base.py:162 (ControllerMixin.sequential) */
+    /* with controllers/base.py:186 (ControllerMixin.sequential) */
     for (int i0 = 0; i0 < 2; ++i0) {
         next->k0[i0] = (state->k0[i0] + (params->dt * (((on_68[i0] * params->controller_gamma0[i0]) * on_65[i0]) -
                 (params->controller_modifications_leak_k0[i0] * state->k0[i0]))));

@@ -39,7 +39,7 @@ typedef double fa_time;  /* the time (s) and the reference: double in every buil
         doubles, CRC-32 */
 #define FA_ROBOT_DEADZONE_BLOB_MAGIC 0x54534146u  /* "FAST" */
 #define FA_ROBOT_DEADZONE_BLOB_VERSION 1u
-#define FA_ROBOT_DEADZONE_STRUCTURE_HASH 0xBAAAD620u  /* of the state's layout and the law's structure */
+#define FA_ROBOT_DEADZONE_STRUCTURE_HASH 0xC32055DAu  /* of the state's layout and the law's structure */
 #define FA_ROBOT_DEADZONE_PARAMS_READY 0xA7263971u  /* params.ready once fa_robot_deadzone_params_update accepted them
         */
 

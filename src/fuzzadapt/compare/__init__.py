@@ -10,13 +10,16 @@ A comparison is a campaign whose cases are controllers (docs/compare.md):
 - :mod:`.summary`: the per-controller and per-group statistics and the paired comparisons
   (:mod:`fuzzadapt.outputs.paired`);
 - :mod:`.report`: ``compare.md`` and the generated tables of ``--docs``;
-- :mod:`.figure`: the distributions of the late error per controller.
+- :mod:`.front`: with weightings or variants, each controller's front per group and which front
+  dominates which;
+- :mod:`.figure`: the distributions of the late error per controller, and the fronts.
 
 :func:`run` is the Python API; it writes ``OUT/compare.json`` first (what the folder holds), then
 the tuning trials, then the held-out runs as ``fuzzadapt sweep`` writes a campaign
 (``sweep.parquet``, ``sweep.json``: :func:`fuzzadapt.campaign.run`, any engine), so an interrupted
 comparison started again computes only what is missing. :func:`write_outputs` writes
-``compare.md``, ``compare.png``, ``compare.json`` and ``tuned/<name>.toml``.
+``compare.md``, ``compare.png``, ``compare.json``, ``tuned/<name>.toml`` and, for a spec with
+weightings or variants, ``compare-fronts.png``.
 """
 
 import dataclasses
@@ -34,7 +37,8 @@ __all__ = ["run", "write_outputs", "CompareResult", "load_compare_spec", "compar
 class CompareResult:
     """A finished comparison: the spec, the held-out campaign and its table (one row per controller
     and draw, with ``direction``), the summary and paired rows (:mod:`.summary`), the tunings
-    (``{name: Tuning}``), the judging window and the facts of the run."""
+    (``{point: Tuning}``), the judging window and the facts of the run; with weightings or variants
+    the points per group with their fronts and the dominance between fronts (:mod:`.front`)."""
 
     spec: CompareSpec
     campaign: object  # CampaignSpec
@@ -44,6 +48,8 @@ class CompareResult:
     tunings: dict
     window: tuple
     facts: dict
+    fronts: list = dataclasses.field(default_factory=list)  # :func:`.front.point_rows` (weightings, variants)
+    dominance: list = dataclasses.field(default_factory=list)  # :func:`.front.dominance_rows`
 
 
 def held_out_campaign(spec, tuned=None, quick=False):
@@ -135,16 +141,57 @@ def run(spec, out=None, *, workers=None, batch=None, dask=None, force=False, qui
     campaign = held_out_campaign(spec, tuned, quick)
     frame = run_campaign(campaign, out, workers=workers, batch=batch, dask=dask, force=True, progress=progress)
     settings = case_settings(campaign)
+    frame, twins = _share_twins(frame, campaign, settings)
     frame = with_directions(frame, settings)
     _, _, first = _first_run(campaign, settings)
     window = tuple(judging_window(first["t_final"], campaign.window)[:2])
-    summary = controller_rows(frame, spec.controllers, campaign.grid, spec.lost_above)
-    paired = paired_rows(frame, spec.controllers, spec.reference, campaign.grid, spec.lost_above)
+    summary = controller_rows(frame, spec.points, campaign.grid, spec.lost_above)
+    paired = paired_rows(frame, spec.points, spec.reference, campaign.grid, spec.lost_above)
+    fronts, dominance = [], []
+    if spec.fronts:
+        from .front import dominance_rows, point_rows
+
+        fronts = point_rows(frame, spec.points, campaign.grid, spec.lost_above)
+        dominance = dominance_rows(frame, fronts, [c.name for c in spec.controllers], spec.lost_above)
     facts = {"runs": len(frame), "computed": frame.attrs["computed"], "engine": frame.attrs["engine"],
              "held_out_wall_s": frame.attrs["wall_s"], "tuning_wall_s": tuning_wall,
              "tuning_computed": sum(t.facts["computed"] for t in tunings.values()), "quick": quick}
+    if twins:
+        facts["twins"] = twins
     return CompareResult(spec=spec, campaign=campaign, frame=frame, summary=summary, paired=paired, tunings=tunings,
-                         window=window, facts=facts)
+                         window=window, facts=facts, fronts=fronts, dominance=dominance)
+
+
+def _share_twins(frame, campaign, settings):
+    """``(frame, {case: twin})``: the campaign's table keeps one row per scenario (its key), so two
+    cases whose scenarios are the same (two weightings that tuned to the same values, a variant
+    equal to another controller) leave one row per draw; each such run gets its twin's row under its
+    own case and labels. A table without such cases is returned as it is."""
+    import pandas as pd
+
+    from ..campaign.spec import expand
+
+    have = set(frame["index"])
+    missing = [r for r in expand(campaign) if r.index not in have]
+    if not missing:
+        return frame, {}
+    labels = {c.name: dict(c.labels) for c in campaign.cases}
+    at = {(row.case, row.grid_index, row.sample): i for i, row in enumerate(frame.itertuples(index=False))}
+    rows, twins = [], {}
+    for r in missing:
+        sample = -1 if r.sample is None else r.sample
+        twin = next((c.name for c in campaign.cases if c.name != r.case and (c.name, r.grid_index, sample) in at
+                     and settings[c.name].base == settings[r.case].base), None)
+        if twin is None:
+            continue
+        twins.setdefault(r.case, twin)
+        row = frame.iloc[at[(twin, r.grid_index, sample)]].to_dict() | {"index": r.index, "case": r.case}
+        rows.append(row | labels[r.case])
+    attrs = dict(frame.attrs)
+    frame = pd.concat([frame, pd.DataFrame(rows)], ignore_index=True).sort_values("index", kind="stable")
+    frame = frame.reset_index(drop=True)
+    frame.attrs = attrs
+    return frame, twins
 
 
 def _first_run(campaign, settings):
@@ -159,11 +206,11 @@ def _first_run(campaign, settings):
 
 def write_outputs(result, out):
     """Write ``compare.md``, ``compare.png``, ``compare.json`` (the spec's digest and every table's
-    rows) and ``tuned/<name>.toml`` (each tuned controller as a scenario) into ``out``; returns the
-    files written."""
+    rows), ``tuned/<name>.toml`` (each tuned point as a scenario) and, with weightings or variants,
+    ``compare-fronts.png`` into ``out``; returns the files written."""
     from ..io import write_json, write_text
     from ..outputs.plotting import save_figure
-    from .figure import distributions
+    from .figure import distributions, fronts_figure
     from .report import compare_markdown
     from .summary import groups
     from .tuning import tuned_scenario_text
@@ -176,16 +223,27 @@ def write_outputs(result, out):
         if text is not None:
             write_text(out / "tuned" / f"{name}.toml", text)
             files.append(out / "tuned" / f"{name}.toml")
-    fig = distributions(result.frame, spec.controllers, groups(result.frame, result.campaign.grid), result.window,
-                        spec.title or spec.name, spec.lost_above)
+    group_list = groups(result.frame, result.campaign.grid)
+    fig = distributions(result.frame, spec.points, group_list, result.window, spec.title or spec.name,
+                        spec.lost_above)
     save_figure(fig, out / "compare.png")
+    fronts_png = None
+    if spec.fronts:
+        fronts_png = out / "compare-fronts.png"
+        save_figure(fronts_figure(result.fronts, spec.controllers, group_list, spec.tv_units, result.window,
+                                  spec.title or spec.name), fronts_png)
+        files.append(fronts_png)
     write_text(out / "compare.md", compare_markdown(spec, result.campaign, result.summary, result.paired,
-                                                    result.tunings, result.facts, "compare.png", result.window))
+                                                    result.tunings, result.facts, "compare.png", result.window,
+                                                    result.fronts, result.dominance,
+                                                    fronts_png.name if fronts_png else None))
     tunings = {name: {"start": t.start, "best": t.best, "best_value": t.best_value, "facts": t.facts}
                for name, t in result.tunings.items()}
     write_json(out / "compare.json", _Folder(out, spec, result.facts["quick"], False).head()
                | {"window": list(result.window), "summary": _json_ready(result.summary),
-                  "paired": _json_ready(result.paired), "tunings": _json_ready(tunings), "facts": result.facts})
+                  "paired": _json_ready(result.paired), "tunings": _json_ready(tunings), "facts": result.facts}
+               | ({"fronts": _json_ready(result.fronts), "dominance": _json_ready(result.dominance)} if spec.fronts
+                  else {}))
     return files + [out / "compare.md", out / "compare.png", out / "compare.json", out / "sweep.parquet",
                     out / "sweep.json"]
 

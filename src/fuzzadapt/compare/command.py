@@ -49,10 +49,14 @@ def compare_command(spec, out, *, workers=None, batch=None, dask=None, quick=Fal
     write_folder_manifest(out, [p for p in files + [db] if p.is_file()], started, seeds)
     f = result.facts
     bounded = int(result.frame["success"].sum())
+    tuning = (f"{len(result.tunings)} tunings of {len(compare.tuned)} controllers" if compare.fronts and compare.tune
+              else f"tuning {len(result.tunings)} controllers")
+    figures = "compare.png, compare-fronts.png" if compare.fronts else "compare.png"
     echo(f"{bounded} of {f['runs']} held-out runs bounded ({f['computed']} computed, {f['engine']}, "
-         f"{f['held_out_wall_s']:.1f} s; tuning {len(result.tunings)} controllers, {f['tuning_computed']} trials "
-         f"computed, {f['tuning_wall_s']:.1f} s); wrote {out}/compare.md, compare.png, sweep.parquet, manifest.json")
+         f"{f['held_out_wall_s']:.1f} s; {tuning}, {f['tuning_computed']} trials "
+         f"computed, {f['tuning_wall_s']:.1f} s); wrote {out}/compare.md, {figures}, sweep.parquet, manifest.json")
     if docs is not None:
-        fill_regions(docs, doc_regions(compare, result.summary, result.paired, result.tunings))
+        fill_regions(docs, doc_regions(compare, result.summary, result.paired, result.tunings, result.fronts,
+                                       result.dominance))
         echo(f"rewrote the tables of {compare.name} in {docs}")
     return result

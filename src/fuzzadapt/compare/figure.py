@@ -1,5 +1,6 @@
-"""The figure of a comparison: the distribution of the late max |e| per controller, one panel per
-group (per control direction in the shipped comparisons), log scale.
+"""The figures of a comparison: the distribution of the late max |e| per controller, one panel per
+group (per control direction in the shipped comparisons), log scale (:func:`distributions`); and,
+for a spec with weightings or variants, the fronts (:func:`fronts_figure`).
 
 Each bounded draw is a point (jittered sideways), with a box over the bounded draws (median,
 quartiles, whiskers at 1.5 IQR); a diverged draw is not dropped: it is a red cross in the band
@@ -10,7 +11,7 @@ Labels come from the spec file and are drawn as plain text (:data:`fuzzadapt.out
 
 import numpy as np
 
-__all__ = ["distributions"]
+__all__ = ["distributions", "fronts_figure"]
 
 
 def _plain(text, most):
@@ -80,3 +81,96 @@ def distributions(frame, controllers, group_list, window=None, title="", lost_ab
     if title:
         fig.suptitle(_plain(title, 120), fontsize=10, **PLAIN)
     return fig
+
+
+def fronts_figure(rows, controllers, group_list, tv_units, window=None, title=""):
+    """The fronts (a matplotlib Figure; :mod:`.front`): one row per group of ``group_list``, two
+    log-log panels, (late max |e|, chattering) and (late max |e|, energy). Each controller of
+    ``controllers`` (in the spec's order, one colour each) is its front as a line with markers
+    (ordered by late max |e|), its other points faint (hollow where the point lost a draw), its
+    shipped point a star; ``rows`` are :func:`.front.point_rows`. The legend sits outside the data,
+    to the right."""
+    from matplotlib.lines import Line2D
+
+    from ..outputs.plotting import PLAIN, plt
+
+    n = max(1, len(group_list))
+    fig, axes = plt.subplots(n, 2, figsize=(10.5, 3.6 * n + 0.6), squeeze=False, constrained_layout=True)
+    colours = {c.name: f"C{i % 10}" for i, c in enumerate(controllers)}
+    shapes = {c.name: _SHAPES[i % len(_SHAPES)] for i, c in enumerate(controllers)}  # coinciding points stay seen
+    where = f" over [{window[0]:g}, {window[1]:g}] s" if window is not None else ""
+    for r, (g, text) in enumerate(group_list):
+        here = [row for row in rows if row["grid_index"] == g]
+        for col, (metric, name) in enumerate((("tv", f"chattering [{tv_units}]"), ("energy", "energy"))):
+            ax = axes[r][col]
+            if not any(_positive(row, metric) for row in here):
+                ax.text(0.5, 0.5, "no point to draw: every point lost\nevery draw of this group", ha="center",
+                        va="center", transform=ax.transAxes, fontsize=9, color="0.4", **PLAIN)
+                ax.set_xticks([])
+                ax.set_yticks([])
+                ax.set_title(_plain(text, 80), fontsize=9, **PLAIN)
+                continue
+            for c in controllers:
+                mine = [row for row in here if row["controller"] == c.name and _positive(row, metric)]
+                front = sorted((row for row in mine if row.get("on_front")), key=lambda row: row["max_e"])
+                if front:
+                    ax.plot([row["max_e"] for row in front], [row[metric] for row in front], "-", marker=shapes[c.name],
+                            color=colours[c.name], markersize=6, linewidth=1.2, markerfacecolor="none",
+                            markeredgewidth=1.3)
+                others = [row for row in mine if not row.get("on_front")]
+                for row in others:
+                    ax.plot(row["max_e"], row[metric], shapes[c.name], color=colours[c.name], alpha=0.3, markersize=6,
+                            markerfacecolor=colours[c.name] if row["eligible"] else "none")
+                for row in mine:
+                    if row["kind"] == "shipped":
+                        ax.plot(row["max_e"], row[metric], "*", color=colours[c.name], markersize=13,
+                                markeredgecolor="black", markeredgewidth=0.6,
+                                alpha=1.0 if row.get("on_front") else 0.5, zorder=5)
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            _log_axis(ax.xaxis, ax.get_xlim, ax.set_xlim)
+            _log_axis(ax.yaxis, ax.get_ylim, ax.set_ylim)
+            ax.grid(alpha=0.3, which="both")
+            ax.set_xlabel(f"late max |e|{where} (median)", **PLAIN)
+            ax.set_ylabel(f"{name} (median)", **PLAIN)
+            ax.set_title(_plain(text, 80), fontsize=9, **PLAIN)
+    handles = [Line2D([], [], color=colours[c.name], marker=shapes[c.name], markerfacecolor="none",
+                      label=_plain(c.label, 40) + " (front)") for c in controllers]
+    handles += [Line2D([], [], color="0.5", marker="o", linestyle="", alpha=0.3, label="not on the front"),
+                Line2D([], [], color="0.5", marker="o", linestyle="", markerfacecolor="none", alpha=0.4,
+                       label="lost a draw (faint, hollow)"),
+                Line2D([], [], color="0.5", marker="*", linestyle="", markersize=12, markeredgecolor="black",
+                       label="shipped (own values)")]
+    legend = fig.legend(handles=handles, loc="outside right center", fontsize=8, frameon=False)
+    for label in legend.get_texts():
+        label.set_parse_math(False)
+    if title:
+        words = _plain(title, 120)
+        fig.suptitle(words if "front" in words.lower() else f"{words}: fronts", fontsize=10, **PLAIN)
+    return fig
+
+
+_SHAPES = ("o", "s", "^", "D", "v", "P", "X", "<", ">", "h")
+
+
+def _log_axis(axis, get, set_):
+    """A log axis that spans at least a factor 4 (padded about its geometric middle), ticked and
+    labelled at 1, 2 and 5 times the powers of ten (at the powers alone beyond two decades; no
+    crowded minor labels)."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    lo, hi = get()
+    if lo > 0 and hi > 0 and hi / lo < 4:
+        mid = (lo * hi) ** 0.5
+        set_(mid / 2, mid * 2)
+    lo, hi = get()
+    subs = (1.0, 2.0, 5.0) if lo > 0 and hi / lo < 100 else (1.0,)  # wide: the powers of ten alone
+    axis.set_major_locator(LogLocator(base=10, subs=subs))
+    axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    axis.set_minor_locator(LogLocator(base=10, subs=tuple(range(1, 10))))
+    axis.set_minor_formatter(NullFormatter())
+
+
+def _positive(row, metric):
+    """Whether a point can be drawn on the log-log axes: both values finite and above zero."""
+    return all(np.isfinite(row[m]) and row[m] > 0 for m in ("max_e", metric))

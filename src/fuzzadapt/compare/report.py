@@ -1,12 +1,15 @@
 """``compare.md`` and the generated tables of ``docs/compare.md``: what ran, the tuning, the
 results per controller and group, the paired comparisons against each reference, where a
-reference loses, and the diverged runs. Every number comes from the comparison's table
+reference loses, the diverged runs and, for a spec with weightings or variants, the fronts and
+which front dominates which (:mod:`.front`). Every number comes from the comparison's table
 (:mod:`.summary`); nothing here is written by hand."""
 
 import math
 
+from .spec import DEFAULT_TV_UNITS
+
 __all__ = ["compare_markdown", "doc_regions", "results_table", "paired_table", "tuning_table", "losses_lines",
-           "region_names"]
+           "region_names", "fronts_table", "dominance_lines"]
 
 
 def _g(x, digits=3):
@@ -29,10 +32,11 @@ def _md(text):
     return " ".join(str(text).split()).replace("|", "\\|")
 
 
-def results_table(rows):
-    """The per-controller and group table (lines)."""
+def results_table(rows, tv_units=DEFAULT_TV_UNITS):
+    """The per-controller and group table (lines); ``tv_units``: the chattering's units
+    (:attr:`~.spec.CompareSpec.tv_units`)."""
     lines = ["| controller | group | tuned | bounded | kept | late max\\|e\\|: median | 90 % | worst | chattering "
-             "[1/s]: median | energy: median | max \\|v\\|: largest | zeta at the end: median |",
+             f"[{tv_units}]: median | energy: median | max \\|v\\|: largest | zeta at the end: median |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {_md(r['label'])} | {_md(r['group'])} | {'yes' if r['tuned'] else 'no'} | "
@@ -73,7 +77,7 @@ def tuning_table(tunings, spec):
     lines = ["| controller | trials | failed | best training cost | tuned values (start -> tuned) |",
              "|---|---|---|---|---|"]
     for name, t in tunings.items():
-        label = spec.controller(name).label
+        label = spec.point(name).label
         f = t.facts
         causes = ", ".join(f"{n} {cause}" for cause, n in f["failed_by_cause"].items())
         if t.best is None:
@@ -139,6 +143,13 @@ def _conditions_text(spec, campaign):
     return grid, draws
 
 
+def _costs(spec, tspec):
+    """The cost per run: the spec's one cost, or each weighting."""
+    if not spec.tune.weightings:
+        return f"`{tspec.cost}`"
+    return "each weighting in turn (" + "; ".join(f"w{k} `{_md(w)}`" for k, w in enumerate(spec.tune.weightings, 1)) + ")"
+
+
 def _kept_text(spec):
     if spec.lost_above is None:
         return "Kept: the bounded runs (the spec sets no `lost_above`)."
@@ -147,30 +158,117 @@ def _kept_text(spec):
 
 
 def region_names(spec):
-    """The generated regions of ``--docs``: ``<name>-results``, ``-paired``, ``-losses``, ``-tuning``."""
-    return tuple(f"{spec.name}-{part}" for part in ("results", "paired", "losses", "tuning"))
+    """The generated regions of ``--docs``: ``<name>-results``, ``-paired``, ``-losses``, ``-tuning``,
+    and for a spec with weightings or variants ``-fronts`` and ``-dominance``."""
+    parts = ("results", "paired", "losses", "tuning") + (("fronts", "dominance") if spec.fronts else ())
+    return tuple(f"{spec.name}-{part}" for part in parts)
 
 
-def doc_regions(spec, summary, paired, tunings):
-    """``{region: lines}`` for :func:`fuzzadapt.outputs.regions.fill_regions`."""
-    results, pairs, losses, tuning = region_names(spec)
+def doc_regions(spec, summary, paired, tunings, fronts=None, dominance=None):
+    """``{region: lines}`` for :func:`fuzzadapt.outputs.regions.fill_regions` (``fronts``,
+    ``dominance``: the rows of :mod:`.front`, for a spec with weightings or variants)."""
+    results, pairs, losses, tuning = region_names(spec)[:4]
     paired_lines = []
     for ref in spec.reference:
-        paired_lines += [f"Against **{_md(spec.controller(ref).label)}** (`{ref}`):", ""] + paired_table(paired, ref) + [""]
-    return {results: results_table(summary), pairs: paired_lines[:-1], losses: _losses(spec, paired),
-            tuning: tuning_table(tunings, spec) or ["No controller was tuned."]}
+        paired_lines += [f"Against **{_md(spec.point(ref).label)}** (`{ref}`):", ""] + paired_table(paired, ref) + [""]
+    out = {results: results_table(summary, spec.tv_units), pairs: paired_lines[:-1], losses: _losses(spec, paired),
+           tuning: tuning_table(tunings, spec) or ["No controller was tuned."]}
+    if spec.fronts:
+        out[f"{spec.name}-fronts"] = fronts_table(fronts or [], spec, tunings)
+        out[f"{spec.name}-dominance"] = dominance_lines(dominance or [], spec)
+    return out
 
 
 def _losses(spec, paired):
     lines = []
     for ref in spec.reference:
         block = losses_lines([r for r in paired if r["reference"] == ref], [ref])
-        lines += [block[0].replace(f"**{ref}**", f"**{_md(spec.controller(ref).label)}** (`{ref}`)")] + block[1:] + [""]
+        lines += [block[0].replace(f"**{ref}**", f"**{_md(spec.point(ref).label)}** (`{ref}`)")] + block[1:] + [""]
     return lines[:-1]
 
 
-def compare_markdown(spec, campaign, summary, paired, tunings, facts, figure, window):
-    """The text of ``compare.md``."""
+def _point_text(spec, name, tunings):
+    """What a point is: the weighting it was tuned at, its variant's values, or its own values."""
+    p = spec.point(name)
+    if p.kind == "variant":
+        j, values = p.variant
+        return f"v{j}: " + (", ".join(f"`{path} = {_value(v)}`" for path, v in values) or "its own values")
+    tuning = tunings.get(name)
+    failed = " (no trial succeeded: its own values)" if tuning is not None and tuning.best is None else ""
+    if p.kind == "weighting":
+        return f"w{p.weighting[0]}: `{_md(p.weighting[1])}`{failed}"
+    if tuning is not None:
+        return f"tuned at `{_md(tuning.spec.cost)}`{failed}"
+    return "shipped: its own values" if p.kind == "shipped" else "its own values"
+
+
+def fronts_table(rows, spec, tunings):
+    """The points of every controller per group, and which are on its front (lines): a point that
+    lost a draw is marked (never on a front); the shipped point of a tuned controller is marked
+    (shipped)."""
+    lines = ["| controller | group | point | tuned at / variant | kept | late max\\|e\\|: median | chattering "
+             f"[{spec.tv_units}]: median | energy: median | max \\|v\\|: largest | on the front |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        mark = " (shipped)" if r["kind"] == "shipped" else ""
+        front = "yes" if r.get("on_front") else ("no" if r["eligible"] else f"no: lost {r['runs'] - r['kept']} draws")
+        lines.append(f"| {_md(spec.controller(r['controller']).label)} | {_md(r['group'])} | `{r['point']}`{mark} | "
+                     f"{_point_text(spec, r['point'], tunings)} | {r['kept']} of {r['runs']} | {_g(r['max_e'])} | "
+                     f"{_g(r['tv'])} | {_g(r['energy'])} | {_g(r['max_v'])} | {front} |")
+    return lines
+
+
+def _pair_text(pair):
+    """One dominating pair's paired statistics (a sub-item)."""
+    parts = []
+    for metric, m in pair["metrics"].items():
+        parts.append(f"{_METRIC_WORDS[metric]} {_g(m['median_ratio'])} ({m['lower']} lower / {m['higher']} higher, "
+                     f"p = {_p(m['p_value'])})")
+    n = next(iter(pair["metrics"].values()))["pairs"]
+    return f"  - `{pair['better']}` over `{pair['worse']}` on {n} shared draws, median ratios: " + "; ".join(parts) + "."
+
+
+def _points(n):
+    return "point" if n == 1 else "points"
+
+
+def _each(n):
+    return "the one point" if n == 1 else "both points" if n == 2 else f"all {n} points"
+
+
+def dominance_lines(rows, spec):
+    """Per group and pair of controllers, which front dominates which (lines), each dominating pair
+    of points with its paired statistics on the shared draws."""
+    if not rows:
+        return ["Fewer than two controllers have points in a group: no fronts to compare."]
+    lines = []
+    for r in rows:
+        a, b = (f"**{_md(spec.controller(n).label)}**" for n in (r["a"], r["b"]))
+        ab, ba = r["a_over_b"], r["b_over_a"]
+        head = f"- {_md(r['group'])}: "
+        if r["verdict"] == "empty":
+            if not r["a_front"] and not r["b_front"]:
+                head += f"neither {a} nor {b} has a point on a front (none kept every draw): not compared."
+            else:
+                empty, other = (a, b) if not r["a_front"] else (b, a)
+                head += f"{empty} has no point on a front (none kept every draw): not compared with {other}."
+        elif r["verdict"] in ("a", "b"):
+            win, lose, over, under = (a, b, ab, ba) if r["verdict"] == "a" else (b, a, ba, ab)
+            head += (f"{win}'s front dominates {lose}'s: {_each(over['of'])} of {lose}'s front "
+                     f"{'is' if over['of'] == 1 else 'are'} dominated by a point of {win}'s ({under['of']} "
+                     f"{_points(under['of'])}; {lose} dominates {under['count']} of them).")
+        else:
+            head += (f"neither front dominates: {a} dominates {ab['count']} of the {ab['of']} {_points(ab['of'])} of "
+                     f"{b}'s front, {b} {ba['count']} of the {ba['of']} of {a}'s.")
+        lines.append(head)
+        lines += [_pair_text(p) for p in r["pairs"]]
+    return lines
+
+
+def compare_markdown(spec, campaign, summary, paired, tunings, facts, figure, window, fronts=None, dominance=None,
+                     fronts_figure=None):
+    """The text of ``compare.md`` (with ``fronts``, ``dominance`` and ``fronts_figure`` for a spec
+    with weightings or variants)."""
     grid, draws = _conditions_text(spec, campaign)
     common = ", ".join(f"`{p} = {_value(v)}`" for p, v in spec.fixed) or "none"
     lines = [f"# Comparison: {_md(spec.title or spec.source)}", "",
@@ -181,8 +279,13 @@ def compare_markdown(spec, campaign, summary, paired, tunings, facts, figure, wi
              "| controller | name | scenario | its own values | tuned here |", "|---|---|---|---|---|"]
     for c in spec.controllers:
         own = ", ".join(f"`{p} = {_value(v)}`" for p, v in c.fixed) or "-"
-        lines.append(f"| {_md(c.label)} | `{c.name}` | `{c.base or spec.base}` | {own} | "
-                     f"{'yes' if c.name in tunings else 'no'} |")
+        here = "yes" if c.name in tunings else "no"
+        if spec.fronts:
+            points = [p for p in spec.points if p.controller == c.name]
+            tuned_points = [p.name for p in points if p.name in tunings]
+            here = (f"{len(tuned_points)} weightings" if tuned_points and points[0].kind == "weighting" else here)
+            here += "; points " + ", ".join(f"`{p.name}`" for p in points)
+        lines.append(f"| {_md(c.label)} | `{c.name}` | `{c.base or spec.base}` | {own} | {here} |")
     lines.append("")
     if spec.tune is not None and tunings:
         t = spec.tune
@@ -191,20 +294,38 @@ def compare_markdown(spec, campaign, summary, paired, tunings, facts, figure, wi
         lines += ["## Tuning", "",
                   f"Each tuned controller had the same budget: CMA-ES, {first.facts['trials']} trials (population "
                   f"{t.population or 'default'}, sigma {t.sigma:g}, seed {t.seed}), on the same {first.facts['training_runs']} "
-                  f"training runs of {first.facts['training_horizon']:g} s, cost per run `{tspec.cost}` aggregated by "
+                  f"training runs of {first.facts['training_horizon']:g} s, cost per run {_costs(spec, tspec)} aggregated by "
                   f"{tspec.aggregate}; constraints: "
                   + ", ".join((["every run bounded"] if tspec.bounded else []) + [f"{m} <= {b:g}" for m, b in tspec.limits])
                   + ". The training draws are not the held-out draws. Trials are in `tune.db` (one Optuna study per "
-                  "controller), each tuned scenario in `tuned/<name>.toml`.", ""] + tuning_table(tunings, spec) + [""]
+                  f"{'controller and weighting' if spec.tune.weightings else 'controller'}), each tuned scenario in "
+                  "`tuned/<name>.toml`.", ""] + tuning_table(tunings, spec) + [""]
     lines += ["## Results per controller and group", "",
               "Late max |e|: the largest |e_i| over the outputs in the judging window, every sample (`max_e`); its "
               "quantiles count a diverged run as worse than any bounded one (`diverged`). Chattering: total variation "
               "of v per second in the window, summed over the inputs (`tv`); energy: sum of u^2 dt over the run "
               "(`energy`); max |v|: after 1 s (`max_v`); zeta at the end: the Nussbaum argument (`zeta_final`, "
               "Nussbaum laws only); these four over the kept runs. " + _kept_text(spec), ""]
-    lines += results_table(summary) + ["", f"![late max |e| per controller]({figure})", ""]
+    lines += results_table(summary, spec.tv_units) + ["", f"![late max |e| per controller]({figure})", ""]
+    if spec.fronts:
+        lines += ["## Fronts", "",
+                  "Each controller is a family of points (its tunings at each weighting, with its own values as the "
+                  "shipped point, or its variants); per group each point is the median over the draws of the late "
+                  "max |e|, the chattering and the energy. A point is on its controller's front when it kept every "
+                  "draw of the group and no such point of the same controller is as low in all three and lower in "
+                  "one.", ""] + fronts_table(fronts or [], spec, tunings) + [""]
+        if facts.get("twins"):
+            lines += ["Points with the same scenario (and so the same runs): " + ", ".join(
+                f"`{a}` = `{b}`" for a, b in facts["twins"].items()) + ".", ""]
+        if fronts_figure:
+            lines += [f"![the fronts per group]({fronts_figure})", ""]
+        lines += ["## Which front dominates", "",
+                  "A front dominates another when each point of the other is dominated by one of its points; each "
+                  "dominated point is paired with the nearest point that dominates it, per draw on the draws both "
+                  "kept (median ratio of the better to the worse, draws lower / higher, Wilcoxon p).", ""]
+        lines += dominance_lines(dominance or [], spec) + [""]
     for ref in spec.reference:
-        lines += [f"## Paired against {_md(spec.controller(ref).label)} (`{ref}`)", "",
+        lines += [f"## Paired against {_md(spec.point(ref).label)} (`{ref}`)", "",
                   "Per draw (the same conditions), over the draws both kept: the ratio of the controller's "
                   "late max |e|, chattering and energy to the reference's, its median, on how many draws it is lower "
                   "/ higher, and the two-sided Wilcoxon signed-rank p-value on the log ratios (fuzzadapt.outputs.paired; "

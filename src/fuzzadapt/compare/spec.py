@@ -29,6 +29,9 @@ same budget if asked.
     label = "the paper's law (38)-(41), published gains"
     base = "robot-deadzone"           # optional: the spec's base otherwise
     set = { "controller.robust" = "tanh" }   # optional: this controller's fixed values
+    variants = [{ "controller.k1" = [4.0, 4.0] }, { "controller.k1" = [16.0, 16.0] }]
+                                      # optional: a hand family (points `paper-v1`, `paper-v2`),
+                                      # each variant's values added to the controller's own
 
     [tune]                            # optional: tune the controllers named in [tune.params] first
     trials = 48                       # the SAME budget for each: trials, CMA-ES population, sigma,
@@ -38,6 +41,9 @@ same budget if asked.
     grid = { "plant.direction" = [1, -1] }                 # the training conditions
     random = { samples = 4, seed = 0, "plant.me" = { uniform = [1.0, 3.0] } }
     objective = { cost = "ise + 1e-3 * tv", aggregate = "mean" }
+    # or, instead of objective.cost, 2..8 weightings: each tuned controller tuned once per weighting
+    # (points `pid-w1`, `pid-w2`, ..., its own values kept as the point `pid`, shipped)
+    # weightings = ["ise", "ise + 1e-5 * energy + 1e-3 * tv"]
     constraints = { bounded = true, max_v = 200.0 }
     [tune.params.pid]                 # per controller: path = { low, high, log }
     "controller.kp" = { low = 1.0, high = 1000.0, log = true }
@@ -51,6 +57,13 @@ controller. The held-out judgement is one campaign (:func:`held_out_data`): the 
 so every controller runs on the same draws (common random numbers), and a run is computed exactly
 as ``fuzzadapt sweep`` computes it. Each tuning is a tuning spec (:func:`tuning_data`) over the
 controller's scenario with the common and its own values set.
+
+*Points* (:class:`Point`): the held-out cases. Without ``weightings`` and ``variants`` a controller
+is one point of its own name, as it always was. With ``tune.weightings`` each tuned controller is
+one point per weighting (``pid-w1``, ...: tuned at that cost, with the same budget, seed and
+training conditions) and its own values as the point ``pid`` (``shipped``); with ``variants`` a
+controller is one point per variant (``pid-v1``, ...); the other controllers stay one point. Such a
+spec judges fronts (:mod:`.front`).
 """
 
 import dataclasses
@@ -66,13 +79,18 @@ from ..config.validation import did_you_mean, validate
 from ..errors import ConfigError
 from ..tune.spec import Constraints, Objective, ParamRange
 
-__all__ = ["CompareFile", "CompareSpec", "Controller", "TuneSettings", "parse_compare_spec", "load_compare_spec",
+__all__ = ["CompareFile", "CompareSpec", "Controller", "Point", "TuneSettings", "DEFAULT_TV_UNITS",
+           "parse_compare_spec", "load_compare_spec",
            "compare_spec_names", "held_out_data", "tuning_data", "PREFIX"]
 
 #: shipped comparison specs are ``specs/compare-*.toml``
 PREFIX = "compare-"
 
 Name = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9_-]+$")]
+Cost = Annotated[str, Field(min_length=1, max_length=2000)]
+
+#: the chattering's units where the scenarios' ``[units] inputs`` give none
+DEFAULT_TV_UNITS = "units of v / s"
 
 
 class ControllerTable(CaseTable):
@@ -81,6 +99,7 @@ class ControllerTable(CaseTable):
 
     name: Name
     label: str = Field("", max_length=200)
+    variants: list[Values] | None = Field(None, min_length=1, max_length=16)
 
 
 class TuneTable(Horizon, Conditions):
@@ -93,6 +112,7 @@ class TuneTable(Horizon, Conditions):
     population: int | None = Field(None, ge=2)
     sigma: float = Field(0.2, gt=0)
     objective: Objective = Objective()
+    weightings: list[Cost] | None = Field(None, min_length=2, max_length=8)
     constraints: Constraints = Constraints()
     params: dict[str, dict[PathKey, ParamRange]] = Field(min_length=1)
 
@@ -125,10 +145,32 @@ class CompareFile(SpecFile, Conditions):
             if clash:
                 where = "varied by the grid or the draws" if clash in varied else "set by the common [set]"
                 raise ValueError(f"controllers[{i}].set: `{clash}` is also {where}")
+            for j, variant in enumerate(c.variants or ()):
+                paths = {p for p, _ in pairs(variant)}
+                clash = next((p for p in paths if p in varied), None) or next((p for p in paths if p in common), None)
+                if clash:
+                    where = "varied by the grid or the draws" if clash in varied else "set by the common [set]"
+                    raise ValueError(f"controllers[{i}].variants[{j}]: `{clash}` is also {where}")
+                if self.tune is not None and c.name in self.tune.params:
+                    raise ValueError(f"controllers[{i}].variants: `{c.name}` is tuned ([tune.params.{c.name}]): its "
+                                     "points are its tunings; give the variants to an untuned controller")
+        points = self.point_names()
+        for i, c in enumerate(self.controllers):
+            for other in points:
+                if other[1] != c.name and other[0] == c.name:
+                    raise ValueError(f"controllers[{i}]: the name `{c.name}` is also a point of `{other[1]}` "
+                                     "(its weightings or variants); rename one")
         for name in self.references():
-            if name not in names:
+            if name in names and not self._has_own_point(name):
+                own = [p for p, c in points if c == name]
+                raise ValueError(f"reference: `{name}` is a family of variants ({', '.join(own)}): name one of its "
+                                 "points")
+            if name not in names and name not in (p for p, _ in points):
                 raise ValueError(f"reference: no controller is named `{name}`{did_you_mean(name, names)}")
         if self.tune is not None:
+            if self.tune.weightings is not None and "cost" in self.tune.objective.model_fields_set:
+                raise ValueError("tune.objective.cost: not allowed with `tune.weightings` (each weighting is the cost "
+                                 "of its own tuning); drop one of the two")
             for name, ranges in self.tune.params.items():
                 if name not in names:
                     raise ValueError(f"tune.params.{name}: no controller is named `{name}`{did_you_mean(name, names)}")
@@ -139,6 +181,23 @@ class CompareFile(SpecFile, Conditions):
                         raise ValueError(f"tune.params.{name}: `{path}` is tuned and also varied by the held-out "
                                          "grid or draws")
         return self
+
+    def _has_own_point(self, name):
+        """Whether controller ``name`` has a point of its own name (every one but a family of variants)."""
+        return not next(c for c in self.controllers if c.name == name).variants
+
+    def point_names(self):
+        """``((point, controller), ...)``: the held-out cases (module docstring), in the spec's order."""
+        weighted = self.tune is not None and self.tune.weightings is not None
+        out = []
+        for c in self.controllers:
+            if c.variants:
+                out += [(f"{c.name}-v{j + 1}", c.name) for j in range(len(c.variants))]
+            elif weighted and c.name in self.tune.params:
+                out += [(f"{c.name}-w{k + 1}", c.name) for k in range(len(self.tune.weightings))] + [(c.name, c.name)]
+            else:
+                out.append((c.name, c.name))
+        return tuple(out)
 
     def references(self):
         """The names others are paired against: ``reference`` as a tuple, the first controller by
@@ -158,6 +217,27 @@ class Controller:
     base: str | None
     fixed: tuple  # ((path, value), ...)
     labels: tuple  # ((column, value), ...)
+    variants: tuple = ()  # (((path, value), ...), ...): a hand family (points name-v1, ...)
+
+
+@dataclasses.dataclass(frozen=True)
+class Point:
+    """A held-out case (module docstring): its name (the case), label, scenario and fixed values (the
+    controller's own, then its variant's), label columns, the controller it is a point of, and its
+    kind: ``"own"`` (the controller as it is, or tuned at ``objective.cost``: the only point of a
+    controller without weightings or variants), ``"shipped"`` (a controller tuned per weighting,
+    judged with its own values), ``"weighting"`` (tuned at ``weighting``, ``(k, cost)``, k from 1)
+    or ``"variant"`` (``variant``: ``(j, ((path, value), ...))``, j from 1)."""
+
+    name: str
+    label: str
+    base: str | None
+    fixed: tuple
+    labels: tuple
+    controller: str
+    kind: str = "own"
+    weighting: tuple | None = None
+    variant: tuple | None = None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -175,6 +255,7 @@ class TuneSettings:
     objective: dict
     constraints: dict
     params: dict
+    weightings: tuple = ()  # the cost of each tuning per controller (empty: `objective.cost` alone)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -190,9 +271,25 @@ class CompareSpec(Spec):
     lost_above: float | None  # the late max |e| above which a bounded run is lost (None: none is)
     conditions: dict  # {"grid": ..., "random": ...} as written
     tune: TuneSettings | None
+    points: tuple = ()  # (Point, ...): the held-out cases, in the spec's order
+    tv_units: str = DEFAULT_TV_UNITS  # the chattering's units ("N m/s"), from the scenarios' [units]
 
     def controller(self, name):
         return next(c for c in self.controllers if c.name == name)
+
+    def point(self, name):
+        return next(p for p in self.points if p.name == name)
+
+    @property
+    def fronts(self):
+        """Whether the spec judges fronts: it has ``tune.weightings`` or some ``variants``."""
+        return bool((self.tune is not None and self.tune.weightings) or any(c.variants for c in self.controllers))
+
+    def tunings(self):
+        """``((point, controller, cost or None), ...)``: each tuning, in the spec's order (None: the
+        spec's ``objective.cost``)."""
+        return tuple((p.name, p.controller, p.weighting[1] if p.weighting else None) for p in self.points
+                     if p.kind == "weighting" or (p.kind == "own" and p.controller in self.tuned))
 
     @property
     def tuned(self):
@@ -210,6 +307,58 @@ def _relative(base, source):
     return str(beside) if beside.is_file() else base
 
 
+def _points(spec, controllers):
+    """The :class:`Point` s of a validated :class:`CompareFile` (module docstring)."""
+    weightings = tuple(spec.tune.weightings or ()) if spec.tune is not None else ()
+    tuned = set(spec.tune.params) if spec.tune is not None else set()
+    out = []
+    for c in controllers:
+        if c.variants:
+            out += [Point(f"{c.name}-v{j}", f"{c.label}, v{j}", c.base, c.fixed + v, c.labels, c.name, "variant",
+                          variant=(j, v)) for j, v in enumerate(c.variants, 1)]
+        elif weightings and c.name in tuned:
+            out += [Point(f"{c.name}-w{k}", f"{c.label}, w{k}", c.base, c.fixed, c.labels, c.name, "weighting",
+                          weighting=(k, w)) for k, w in enumerate(weightings, 1)]
+            out.append(Point(c.name, f"{c.label}, shipped", c.base, c.fixed, c.labels, c.name, "shipped"))
+        else:
+            out.append(Point(c.name, c.label, c.base, c.fixed, c.labels, c.name))
+    return tuple(out)
+
+
+def _tv_units(scenarios):
+    """The chattering's units from the controllers' scenarios (their ``[units]`` tables): ``"N m/s"``
+    where every scenario gives every input the same unit, else :data:`DEFAULT_TV_UNITS`."""
+    found = set()
+    for data in scenarios:
+        units = data.get("units") or {}
+        inputs = units.get("inputs") or []
+        if not inputs or len(set(inputs)) != 1 or not str(inputs[0]).strip():
+            return DEFAULT_TV_UNITS
+        found.add((str(inputs[0]).strip(), str(units.get("time") or "s")))
+    if len(found) != 1:
+        return DEFAULT_TV_UNITS
+    unit, time = found.pop()
+    return f"{unit}/{time}"
+
+
+def _check_weightings(compare, label):
+    """Each weighting an expression of the metric columns, as ``objective.cost`` is checked (the key
+    ``tune.weightings[k]``)."""
+    from ..config import build, parse_scenario, scenario_data
+    from ..expressions import FUNCTIONS, parse
+    from ..tune.spec import COST_FUNCTIONS, metric_names
+
+    tuned = [compare.controller(n) for n in compare.tuned]
+    if not compare.tune.weightings or not tuned:
+        return
+    base, _ = scenario_data(tuned[0].base or compare.base)
+    loop, _ = build(parse_scenario(base, "base"))
+    names = metric_names(loop.plant.p)
+    for k, cost in enumerate(compare.tune.weightings):
+        parse(cost, key=f"{label}: tune.weightings[{k}]", names=names,
+              functions={f: FUNCTIONS[f] for f in COST_FUNCTIONS})
+
+
 def parse_compare_spec(data, label="compare spec", source=None):
     """Validate a comparison spec given as a dict (:class:`CompareFile`); errors name ``label`` and
     the key. The held-out campaign and each tuning are checked as their own specs, so a bad path,
@@ -217,7 +366,8 @@ def parse_compare_spec(data, label="compare spec", source=None):
     spec = validate(CompareFile, data, label)
     default = re.sub(r"[^A-Za-z0-9_-]+", "-", Path(str(label)).stem).strip("-") or "compare"
     controllers = tuple(Controller(c.name, c.label or c.name, _relative(c.base, source), pairs(c.fixed),
-                                   tuple(c.labels.items())) for c in spec.controllers)
+                                   tuple(c.labels.items()), tuple(pairs(v) for v in c.variants or ()))
+                        for c in spec.controllers)
     tune = None
     if spec.tune is not None:
         t = spec.tune
@@ -227,15 +377,18 @@ def parse_compare_spec(data, label="compare spec", source=None):
             window=None if t.window is None else tuple(t.window),
             conditions={k: table[k] for k in ("grid", "random") if k in table},
             objective=table.get("objective", {}), constraints=table.get("constraints", {}),
-            params={name: dict(ranges) for name, ranges in table["params"].items()})
+            params={name: dict(ranges) for name, ranges in table["params"].items()},
+            weightings=tuple(t.weightings or ()))
     compare = CompareSpec(
         **spec.shared(data, label), name=spec.name or default, title=spec.title, fixed=pairs(spec.fixed),
         controllers=controllers, reference=spec.references(), lost_above=spec.lost_above,
-        conditions={k: data[k] for k in ("grid", "random") if k in data}, tune=tune)
+        conditions={k: data[k] for k in ("grid", "random") if k in data}, tune=tune,
+        points=_points(spec, controllers))
     from ..campaign.spec import parse_spec
     from ..config import scenario_data
     from ..tune.spec import parse_tune_spec, with_fixed_values
 
+    scenarios = []
     for i, c in enumerate(controllers):  # each controller's scenario, with the common and its own values
         key = f"controllers[{i}]"
         try:
@@ -243,12 +396,21 @@ def parse_compare_spec(data, label="compare spec", source=None):
         except ConfigError as exc:
             raise ConfigError(f"{label}: {key}.base: {exc}" if c.base else f"{label}: base: {exc}") from None
         try:
-            with_fixed_values(base, tuple(_fixed(compare, c).items()), where)
+            scenarios.append(with_fixed_values(base, tuple(_fixed(compare, c).items()), where))
         except ConfigError as exc:
             raise ConfigError(f"{label}: {key}.set (or the common [set]): {exc}") from None
+        for j, variant in enumerate(c.variants):
+            try:
+                with_fixed_values(base, tuple((_fixed(compare, c) | dict(variant)).items()), where)
+            except ConfigError as exc:
+                raise ConfigError(f"{label}: {key}.variants[{j}]: {exc}") from None
+    compare = dataclasses.replace(compare, tv_units=_tv_units(scenarios))
+    if tune is not None:
+        _check_weightings(compare, label)
     parse_spec(held_out_data(compare), f"{label} (held-out conditions)")
-    for name in compare.tuned:
-        parse_tune_spec(tuning_data(compare, name), f"{label}: tune.params.{name}")
+    for point, name, _ in compare.tunings():
+        where = f"tune.params.{name}" + (f" ({point})" if point != name else "")
+        parse_tune_spec(tuning_data(compare, point), f"{label}: {where}")
     return compare
 
 
@@ -274,12 +436,15 @@ def held_out_data(spec, tuned=None):
     """The held-out judgement as a campaign spec (a dict for
     :func:`fuzzadapt.campaign.spec.parse_spec`): one case per controller, its fixed values the common
     ``[set]``, its own and its tuned values (``tuned``: ``{name: ((path, value), ...)}``); labels
-    ``label`` and ``tuned`` as columns."""
+    ``label`` and ``tuned`` as columns. The cases are the points (:class:`Point`): with weightings or
+    variants, also labelled ``controller`` and ``point`` (its kind)."""
     tuned = tuned or {}
     cases = []
-    for c in spec.controllers:
+    for c in spec.points:
         case = {"name": c.name, "set": _fixed(spec, c, tuned.get(c.name, ())),
                 "labels": dict(c.labels) | {"label": c.label, "tuned": c.name in tuned}}
+        if spec.fronts:  # which controller each point is of, and what kind of point
+            case["labels"] |= {"controller": c.controller, "point": c.kind}
         if c.base is not None:
             case["base"] = c.base
         cases.append(case)
@@ -295,15 +460,19 @@ def held_out_data(spec, tuned=None):
 
 
 def tuning_data(spec, name):
-    """The tuning of controller ``name`` as a tuning spec (a dict for
-    :func:`fuzzadapt.tune.spec.parse_tune_spec`): its scenario with the common and its own values
-    set, the shared budget, training conditions and objective, and its ranges; the study is named
-    after the controller."""
-    t, c = spec.tune, spec.controller(name)
-    if t is None or name not in t.params:
+    """The tuning of point ``name`` (a tuned controller's own point, or ``pid-w2``: tuned at the
+    second weighting) as a tuning spec (a dict for :func:`fuzzadapt.tune.spec.parse_tune_spec`): its
+    controller's scenario with the common and its own values set, the shared budget, training
+    conditions and objective (the weighting as its cost), and its ranges; the study is named after
+    the point."""
+    t = spec.tune
+    point = next((p for p in spec.points if p.name == name and p.kind in ("own", "weighting")), None)
+    if t is None or point is None or point.controller not in t.params:
         raise ConfigError(f"{spec.source}: controller `{name}` is not tuned (no [tune.params.{name}])")
+    c = spec.controller(point.controller)
+    objective = dict(t.objective) | ({"cost": point.weighting[1]} if point.weighting else {})
     data = {"base": c.base or spec.base, "name": name, "trials": t.trials, "seed": t.seed, "sigma": t.sigma,
-            "set": _fixed(spec, c), "params": t.params[name], "objective": t.objective,
+            "set": _fixed(spec, c), "params": t.params[c.name], "objective": objective,
             "constraints": t.constraints, "train": t.conditions}
     if t.population is not None:
         data["population"] = t.population

@@ -36,8 +36,8 @@ import numpy as np
 
 from ..outputs.directions import direction_json, direction_key
 
-__all__ = ["with_directions", "groups", "kept", "controller_rows", "paired_rows", "quantile", "DIVERGED",
-           "PAIRED_METRICS"]
+__all__ = ["with_directions", "groups", "kept", "controller_rows", "paired_rows", "shared_draws", "paired_metrics",
+           "quantile", "DIVERGED", "PAIRED_METRICS"]
 
 DIVERGED = math.inf  # the late error of a diverged run in the quantiles
 
@@ -150,34 +150,50 @@ def controller_rows(frame, controllers, grid, lost_above=None):
 PAIRED_METRICS = ("max_e", "tv", "energy")
 
 
+def shared_draws(frame, a, b, g):
+    """``(x, y)``: the rows of the points (cases) ``a`` and ``b`` in group ``g``, indexed by draw
+    (``sample``), on the draws both have."""
+    x = frame[(frame["case"] == a) & (frame["grid_index"] == g)].set_index("sample")
+    y = frame[(frame["case"] == b) & (frame["grid_index"] == g)].set_index("sample")
+    common = x.index.intersection(y.index)
+    return x.loc[common], y.loc[common]
+
+
+def paired_metrics(x, y, lost_above=None):
+    """``{metric: Paired fields and verdict}`` of ``x`` against ``y`` (:func:`shared_draws`) for each
+    of :data:`PAIRED_METRICS`, on the draws both kept (:func:`fuzzadapt.outputs.paired.paired`)."""
+    from ..outputs.paired import paired
+
+    ok = kept(x, lost_above) & kept(y, lost_above)
+    out = {}
+    for m in PAIRED_METRICS:
+        result = paired(x[m].to_numpy(dtype=float), y[m].to_numpy(dtype=float), ok)
+        out[m] = result.as_row() | {"verdict": result.verdict()}
+    return out
+
+
 def paired_rows(frame, controllers, references, grid, lost_above=None):
     """One row per reference, other controller and group: ``runs`` (the draws both have),
     ``pairs`` (the draws both kept), ``metrics`` (``{metric: Paired fields and verdict}`` for each of
     :data:`PAIRED_METRICS` on those draws, :func:`fuzzadapt.outputs.paired.paired`) and the draws by whether each was
     kept (:func:`kept`: ``both``, ``only_controller``, ``only_reference``, ``neither``,
     ``bounded_p``, the exact McNemar p-value)."""
-    from ..outputs.paired import bounded_pairs, paired
+    from ..outputs.paired import bounded_pairs
 
     rows = []
     for ref in references:
         for g, text in groups(frame, grid):
-            b = frame[(frame["case"] == ref) & (frame["grid_index"] == g)].set_index("sample")
             for c in controllers:
                 if c.name == ref:
                     continue
-                a = frame[(frame["case"] == c.name) & (frame["grid_index"] == g)].set_index("sample")
-                common = a.index.intersection(b.index)
-                if not len(common):
+                x, y = shared_draws(frame, c.name, ref, g)
+                if not len(x):
                     continue
-                x, y = a.loc[common], b.loc[common]
-                ok = kept(x, lost_above) & kept(y, lost_above)
-                metrics = {}
-                for m in PAIRED_METRICS:
-                    result = paired(x[m].to_numpy(dtype=float), y[m].to_numpy(dtype=float), ok)
-                    metrics[m] = result.as_row() | {"verdict": result.verdict()}
+                metrics = paired_metrics(x, y, lost_above)
                 counts = bounded_pairs(kept(x, lost_above), kept(y, lost_above))
+                ok = kept(x, lost_above) & kept(y, lost_above)
                 rows.append({"reference": ref, "controller": c.name, "label": c.label, "group": text,
-                             "grid_index": g, "direction": direction_json(x["direction"].iloc[0]), "runs": int(len(common)),
+                             "grid_index": g, "direction": direction_json(x["direction"].iloc[0]), "runs": int(len(x)),
                              "pairs": int(ok.sum()), "metrics": metrics, "both": counts["both"],
                              "only_controller": counts["a_only"], "only_reference": counts["b_only"],
                              "neither": counts["neither"], "bounded_p": counts["p_value"]})

@@ -5,7 +5,9 @@ Each tuning is :mod:`fuzzadapt.tune` as ``fuzzadapt tune`` runs it (a tuning spe
 :func:`~.spec.tuning_data`; :func:`fuzzadapt.tune.cma.run_cmaes` over candidates judged by
 :func:`fuzzadapt.tune.evaluate.judge_candidates` on the campaign engine; the trials in
 :class:`fuzzadapt.tune.store.TrialStore`), one study per controller in ``OUT/tune.db``, all on one
-engine. A resumed comparison replays each study (same seed, same asks), so it continues exactly as
+engine. With ``tune.weightings`` each tuned controller is tuned once per weighting (same budget, seed
+and training conditions, the weighting as the cost), one study per controller and weighting
+(``pid-w1-cmaes``, ...). A resumed comparison replays each study (same seed, same asks), so it continues exactly as
 an uninterrupted one; a finished study is read, not recomputed. There is no validation step here:
 the comparison's held-out judgement is it.
 """
@@ -31,12 +33,15 @@ class Tuning:
 
 
 def tuning_specs(spec):
-    """``{name: TuneSpec}`` of the tuned controllers of ``spec`` (a :class:`~.spec.CompareSpec`)."""
+    """``{point: TuneSpec}`` of the tunings of ``spec`` (a :class:`~.spec.CompareSpec`): one per tuned
+    controller, or, with ``tune.weightings``, one per tuned controller and weighting (the points
+    ``pid-w1``, ...; :meth:`~.spec.CompareSpec.tunings`)."""
     from ..tune.spec import parse_tune_spec
     from .spec import tuning_data
 
-    return {name: parse_tune_spec(tuning_data(spec, name), f"{spec.source}: tune.params.{name}")
-            for name in spec.tuned}
+    return {point: parse_tune_spec(tuning_data(spec, point),
+                                   f"{spec.source}: tune.params.{name}" + (f" ({point})" if point != name else ""))
+            for point, name, _ in spec.tunings()}
 
 
 def _conditions(tspec, quick):

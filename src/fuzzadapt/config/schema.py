@@ -271,6 +271,7 @@ class Fuzzy(Model):
 _SIGMA = {"cite": ("ioannou1983", "ioannou1996")}
 _PROJECTION = {"cite": ("ioannou1996",)}
 _LIMIT_AWARE = {"cite": ("astrom1989", "karason1994")}
+_COMMAND_FILTER = {"cite": ("farrell2009",)}
 
 
 class ModificationsSpec(Model):
@@ -298,6 +299,18 @@ class ModificationsSpec(Model):
                               json_schema_extra=_LIMIT_AWARE)
     limit: Vector | None = Field(None, description="the law's limit: limit-aware adaptation (Astrom & Rundqwist "
                                                    "1989; Karason & Annaswamy 1994)", json_schema_extra=_LIMIT_AWARE)
+    # issue 30: a law gentle on the actuator (controllers/modifications.py), each off (None) by default
+    command_tau: Vector | None = Field(None, description="a command filter the law knows, tau_i vf_i' = v_c_i - "
+                                                         "vf_i, its state the command delivered (command-filtered "
+                                                         "backstepping: Farrell, Polycarpou, Sharma & Dong 2009)",
+                                       json_schema_extra=_COMMAND_FILTER)
+    command_rate: Vector | None = Field(None, description="the command filter's rate clipped to +-command_rate, the "
+                                                          "adaptation frozen while it is (needs command_tau; "
+                                                          "Farrell et al. 2009)", json_schema_extra=_COMMAND_FILTER)
+    k0_layer: Vector | None = Field(None, description="k0_i' = gamma0_i |S_i| sign(|S_i| - k0_layer_i) (and k2's "
+                                                      "likewise), k0 >= 0: a robust gain that decreases inside the "
+                                                      "layer (Plestan, Shtessel, Bregeault & Poznyak 2010)",
+                                    json_schema_extra={"cite": ("plestan2010",)})
     # issue 17: the hysteresis-switching direction search instead of N(zeta), one sign for every channel;
     # issue 29: a sign per channel, switched per channel or over the 2^p patterns (controllers/search.py)
     direction_search: Literal["nussbaum", "hysteresis", "hysteresis-channels", "hysteresis-patterns"] = Field(

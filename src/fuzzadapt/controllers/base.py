@@ -56,14 +56,22 @@ def zeta0_field():
 
 
 class Law(NamedTuple):
-    """What :meth:`ControllerMixin.sequential` computes at a sample: the control ``v`` (p,), the
-    brackets ``b`` (p,) (``v = gain * b`` before any clip), ``active`` (p,) (1 where channel i's
-    laws adapt) and the ``rates`` of theta and k0."""
+    """What :meth:`ControllerMixin.sequential` computes at a sample: the control ``v`` (p,) the
+    actuator receives, the brackets ``b`` (p,) (``v = gain * b`` before any clip or filter),
+    ``active`` (p,) (1 where channel i's laws adapt), the ``rates`` of theta and k0 (and of the
+    command filter's ``vf``), the ``lags`` of the update (``vf``'s time constants) and the law's
+    ``command`` v_c (``v`` itself without a command filter)."""
 
     v: jnp.ndarray
     b: jnp.ndarray
     active: jnp.ndarray
     rates: dict
+    lags: dict
+    command: jnp.ndarray
+
+    def update(self):
+        """The :class:`~.update.Update` of the entries the law moves (theta, k0, vf)."""
+        return Update(rates=self.rates, lags=self.lags)
 
 
 class ControllerMixin(SampledLaw, Structure):
@@ -143,6 +151,11 @@ class ControllerMixin(SampledLaw, Structure):
             new[key] = self.modifications.bound_gain(new[key])
         return new
 
+    def command_state(self):
+        """The command filter's state at t0, ``{"vf": 0}`` (p,) with ``modifications.command_tau``
+        (the actuator at rest), else ``{}`` (:class:`~.modifications.Modifications`)."""
+        return {} if self.modifications.command_tau is None else {"vf": jnp.zeros(self.p)}
+
     def parameter_keys(self):
         """The keys of the adaptive parameters: the rule vectors (theta, W) and the robust gains."""
         return tuple(self._rule_systems()) + self.robust_gains
@@ -153,14 +166,25 @@ class ControllerMixin(SampledLaw, Structure):
         limit of limit-aware adaptation), ``v_i = gain_i b_i`` with ``b_i = theta_i^T psi_i(z_i) +
         robust_gain_i rho(S_i) + feedback_gain_i S_i``, and the rates of theta_i (40)/(50)/(65)
         and k0_i (41)/(51)/(67), frozen where channel i is not ``active`` (the adaptation
-        dead-zone, or its unclipped command beyond the limit). Returns a :class:`Law`."""
+        dead-zone, or its unclipped command beyond the limit, or its command filter's rate
+        clipped). With ``command_tau`` the command v_c drives the filter ``vf`` of the state and
+        the law delivers ``v = vf`` (the z_i read it); with ``k0_layer`` k0's law is Plestan et
+        al.'s (:class:`~.modifications.Modifications`). Returns a :class:`Law`."""
         mods = self.modifications
+        filtered = mods.command_tau is not None
+        delivered = state["vf"] if filtered else None
         v, b, psi, _ = sequential_control(self.approximators, state["theta"], x, S, gain, robust_gain, feedback_gain,
-                                          self.robust, self.rule_chunk, command_limit=mods.limit)
+                                          self.robust, self.rule_chunk, command_limit=mods.limit, delivered=delivered)
         active = mods.active(S, gain * b)  # frozen beyond the limit (limit-aware adaptation)
+        command, lags, extra = v, {}, {}
+        if filtered:
+            rate, clipped = mods.filter_rate(command, state["vf"])
+            if clipped is not None:
+                active = active * (1.0 - clipped)  # frozen while the filter's rate is clipped
+            v, lags, extra = state["vf"], {"vf": mods.command_tau}, {"vf": rate}
         rates = {"theta": self._theta_laws(state["theta"], psi, S, active),
-                 "k0": active * self.gamma0 * jnp.abs(S) - mods.leak_k0 * state["k0"]}
-        return Law(v, b, active, rates)
+                 "k0": active * self.gamma0 * mods.layered(S, jnp.abs(S)) - mods.leak_k0 * state["k0"], **extra}
+        return Law(v, b, active, rates, lags, command)
 
     def _theta_laws(self, theta, psi, S, active):
         """``active_i (-sigma_i gamma1_i |S_i| theta_i + gamma1_i S_i psi_i)`` (40), (50), (65);
@@ -219,7 +243,7 @@ class SearchedDirection:
         law = self.sequential(x, S, state, gain, robust_gain, feedback_gain)
         # the search goes on at the limit (limit-aware adaptation): its channels are those of the dead-zone only
         found = search.update(state, S, law.b, self.modifications.active(S), self.parameter_keys())
-        return law, found.join(Update(rates=law.rates))
+        return law, found.join(law.update())
 
     def project(self, state):
         """:meth:`ControllerMixin.project` and the search's (zeta onto ``zeta_limit``)."""

@@ -103,6 +103,7 @@ class DelayController(SearchedDirection, ControllerMixin):
             "k0": jnp.zeros(self.p),
             "k2": jnp.zeros(self.p),
             **self.search_state(),
+            **self.command_state(),
         }
 
     def __call__(self, x, xd, state):
@@ -119,6 +120,6 @@ class DelayController(SearchedDirection, ControllerMixin):
                            active[i])
                 for i in range(self.p)
             ),
-            "k2": active * self.gamma2 * S**2 - mods.leak_k2 * state["k2"],
+            "k2": active * self.gamma2 * mods.layered(S, S**2) - mods.leak_k2 * state["k2"],
         }
         return law.v, update.join(Update(rates=rates))

@@ -19,7 +19,6 @@ from .._validate import require, vector
 from .base import ControllerMixin, gain, modifications_field, relative_degrees_field
 from .modifications import Modifications
 from .robust import RobustTerm
-from .update import Update
 
 __all__ = ["KnownDirectionController"]
 
@@ -50,11 +49,12 @@ class KnownDirectionController(ControllerMixin):
         return self.direction
 
     def initial_state(self):
-        return {"theta": tuple(a.zeros(self.rule_chunk) for a in self.approximators), "k0": jnp.zeros(self.p)}
+        return {"theta": tuple(a.zeros(self.rule_chunk) for a in self.approximators), "k0": jnp.zeros(self.p),
+                **self.command_state()}
 
     def __call__(self, x, xd, state):
         """``(v, update)``: (49) and the rates of (50), (51)."""
         state = self.held(state)
         S = self.filtered_error(x, xd)
         law = self.sequential(x, S, state, self.direction, state["k0"], self.k1)
-        return law.v, Update(rates=law.rates)
+        return law.v, law.update()

@@ -67,6 +67,39 @@ class Modifications:
       ``V_i``; :class:`~.search.PatternHysteresisSearch`, switching over the 2^p patterns).
       ``None``: the paper's Nussbaum gain (:meth:`direction_search`).
 
+    A law gentle on the actuator (issue 30; each ``None`` where off, the default, so every scenario
+    of before runs bit for bit as it did; on or off is the structure, the values leaves):
+
+    - ``command_tau`` (p,), > 0, optional: a command filter the law knows (command-filtered
+      backstepping: Farrell, Polycarpou, Sharma & Dong, "Command filtered backstepping", IEEE TAC 54
+      (2009) 1391-1395). The law's command v_c (eq. 32, clipped to ``limit`` first where
+      limit-aware adaptation is on) drives a first-order filter whose state ``vf`` (p,), held in
+      the controller's state, is what the actuator receives: ``tau_i vf_i' = v_c_i - vf_i``. The
+      law outputs ``v = vf`` at the sample and then advances ``vf`` by the lag's exact step with
+      v_c held over the period (:class:`~.update.Update`'s ``lags``: ``vf + (1 - exp(-dt/tau))
+      (v_c - vf)``, stable for every dt), so the filter is strictly proper: the command computed at
+      sample k reaches the actuator from sample k+1 on, by the share ``1 - exp(-dt/tau)``. The
+      fuzzy inputs z_i of the lower channels that read v_j (eq. 32) read the delivered ``vf_j``.
+      ``vf(t0) = 0``: the actuator starts at rest, where the unfiltered law's first command is
+      ``gain_i k1_i S_i(t0)`` (theta and k0 are zero at t0; for controller 2 ``(k1_i + k2_i)``,
+      k2 zero too), which is not 0 where x(t0) differs from the reference (the robot scenarios
+      start off it): the filter lets it in over a few tau instead of at once.
+    - ``command_rate`` (p,), > 0, optional, only with ``command_tau``: the filter's rate clipped,
+      ``vf_i' = clip((v_c_i - vf_i) / tau_i, -command_rate_i, command_rate_i)``, stepped as the
+      lag with that rate held, so ``|v_k - v_(k-1)| <= command_rate_i tau_i (1 - exp(-dt/tau_i))
+      < command_rate_i dt``: a ``[conditions] rate_max`` at or above it is respected by the law
+      itself and never clips. While the clip is active for channel i its adaptive laws (theta_i,
+      k0_i, W_i, k2_i) are frozen (conditional integration, as ``limit`` does: Astrom & Rundqwist
+      1989), the direction search (zeta, or the switching search) not.
+    - ``k0_layer`` (p,), > 0, optional: an adaptive robust gain that decreases inside a layer
+      (Plestan, Shtessel, Bregeault & Poznyak, "New methodologies for adaptive sliding mode
+      control", Int. J. Control 83 (2010) 1907-1919): ``k0_i' = gamma0_i |S_i| sign(|S_i| -
+      k0_layer_i)`` in place of (41)/(51)/(67), and for controller 2 ``k2_i' = gamma2_i S_i^2
+      sign(|S_i| - k0_layer_i)`` in place of (68): the gain grows while |S_i| is outside the layer
+      and shrinks inside it, instead of only growing; with it on, k0 (and k2) are projected onto
+      ``[0, k0_bound]`` (``[0, inf)`` without a bound) after every step. The dead-zone still
+      freezes the laws, so each layer must exceed its ``deadzone`` (else k0 could never decrease).
+
     The bounds (each ``None`` where off, the default; on or off is the structure, the value a leaf,
     so an exported law reads it from its parameters, issue 31):
 
@@ -99,6 +132,9 @@ class Modifications:
     zeta_limit: jnp.ndarray | None = None
     limit: jnp.ndarray | None = None
     search: HysteresisSearch | ChannelHysteresisSearch | PatternHysteresisSearch | None = None
+    command_tau: jnp.ndarray | None = None
+    command_rate: jnp.ndarray | None = None
+    k0_layer: jnp.ndarray | None = None
 
     @classmethod
     def none(cls, p):
@@ -110,14 +146,16 @@ class Modifications:
               k0_bound=math.inf, zeta_limit=math.inf, zeta_deadzone=0.0, limit_aware=False, limit=None,
               direction_search="nussbaum",
               switch_gain=1.0, switch_ratio=2.0, switch_growth=2.0, switch_dwell=0.002, switch_floor=0.5,
-              switch_initial=1.0, switch_reset=False):
+              switch_initial=1.0, switch_reset=False, command_tau=None, command_rate=None, k0_layer=None):
         """Checked values, scalars broadcast to the p channels. ``limit_aware = True`` needs the
         ``limit`` (the scenario's builder gives ``[conditions] u_max`` where the table gives none);
         a ``limit`` without ``limit_aware`` is refused (a limit the law would not use).
         ``direction_search = "hysteresis"`` (or ``"hysteresis-channels"``, ``"hysteresis-patterns"``)
         builds that switching search of the ``switch_*`` values; with the
         default ``"nussbaum"``, a ``switch_*`` value other than its default is refused (a setting
-        the law would not use). A bound of inf is off (``None``)."""
+        the law would not use). A bound of inf is off (``None``). ``command_tau``, ``command_rate``
+        and ``k0_layer`` are off with ``None``; a ``command_rate`` without ``command_tau`` is refused
+        (no filter to clip), and so is a ``k0_layer`` not above the ``deadzone`` (k0 never decreases)."""
         switches = dict(gain=switch_gain, ratio=switch_ratio, growth=switch_growth, dwell=switch_dwell,
                         floor=switch_floor, initial=switch_initial, reset=switch_reset)
         if direction_search not in SEARCH_KINDS:
@@ -149,6 +187,21 @@ class Modifications:
         for name, value in values.items():
             arrays[name] = as_vector(name, value, p)
             require(arrays[name] >= 0, f"`{name}` must be >= 0, got {np.asarray(arrays[name]).tolist()}")
+        if command_rate is not None and command_tau is None:
+            raise ConfigError("`modifications.command_rate` is given but the law does not use it: it clips the "
+                              "command filter's rate; set `modifications.command_tau` too")
+        gentle = {}
+        for name, value in dict(command_tau=command_tau, command_rate=command_rate, k0_layer=k0_layer).items():
+            if value is None:
+                gentle[name] = None
+                continue
+            gentle[name] = as_vector(f"modifications.{name}", value, p)
+            require(gentle[name] > 0, f"`modifications.{name}` must be > 0, got {np.asarray(gentle[name]).tolist()}")
+        if k0_layer is not None:
+            require(gentle["k0_layer"] > arrays["deadzone"],
+                    f"`modifications.k0_layer` {np.asarray(gentle['k0_layer']).tolist()} must exceed the adaptation "
+                    f"`deadzone` {np.asarray(arrays['deadzone']).tolist()}: inside the dead-zone the law is frozen, "
+                    "so k0 would never decrease")
         require(float(leak_zeta) >= 0, f"`leak_zeta` must be >= 0, got {leak_zeta}")
         require(float(zeta_gain) > 0, f"`zeta_gain` must be > 0, got {zeta_gain}")
         require(float(theta_bound) > 0, f"`theta_bound` must be > 0, got {theta_bound}")
@@ -160,7 +213,7 @@ class Modifications:
                    theta_bound=optional_bound(theta_bound), k0_bound=optional_bound(k0_bound),
                    zeta_limit=optional_bound(zeta_limit),
                    limit=limit, search=search,
-                   **arrays)
+                   **arrays, **gentle)
 
     def nonsmooth_terms(self):
         """The dead-zones that are on (``deadzone``, ``zeta_deadzone`` > 0), as texts for
@@ -178,6 +231,11 @@ class Modifications:
         if self.limit is not None:
             terms.append("modifications.limit_aware = true (the command clipped and the adaptation frozen at the "
                          "limit: set it to false)")
+        if self.command_rate is not None:
+            terms.append("modifications.command_rate (the command filter's rate clipped and the adaptation frozen "
+                         "while it is: leave it out)")
+        if self.k0_layer is not None:
+            terms.append("modifications.k0_layer (k0' switches sign where |S| crosses the layer: leave it out)")
         return tuple(terms)
 
     def direction_search(self, function):
@@ -190,10 +248,28 @@ class Modifications:
                               zeta_deadzone=self.zeta_deadzone, zeta_limit=self.zeta_limit)
 
     def bound_gain(self, k):
-        """Projection of a robust gain (k0 or k2) onto ``[0, k0_bound]`` (the identity when it is off)."""
+        """Projection of a robust gain (k0 or k2) onto ``[0, k0_bound]`` (the identity when it is off;
+        onto ``[0, inf)`` with ``k0_layer`` and no bound: a gain that decreases stays >= 0)."""
         if self.k0_bound is None:
-            return k
+            return k if self.k0_layer is None else jnp.maximum(k, 0.0)
         return jnp.clip(k, 0.0, self.k0_bound)
+
+    def layered(self, S, drive):
+        """The drive of a robust gain's law (``|S|`` of (41), ``S^2`` of (68)), times
+        ``sign(|S_i| - k0_layer_i)`` with ``k0_layer`` (Plestan et al. 2010), else unchanged."""
+        if self.k0_layer is None:
+            return drive
+        return drive * jnp.sign(jnp.abs(S) - self.k0_layer)
+
+    def filter_rate(self, command, vf):
+        """The command filter's rate ``(command - vf) / command_tau`` (``command_tau`` on), clipped to
+        ``+-command_rate`` where that is given, and 1 where channel i's rate is clipped (else 0;
+        ``None`` without ``command_rate``)."""
+        rate = (command - vf) / self.command_tau
+        if self.command_rate is None:
+            return rate, None
+        clipped = (jnp.abs(rate) > self.command_rate).astype(rate.dtype)
+        return jnp.clip(rate, -self.command_rate, self.command_rate), clipped
 
     def active(self, S, v_raw=None):
         """1 where channel i adapts (``|S_i| > deadzone_i`` and, with a ``limit`` and ``v_raw``

@@ -58,11 +58,13 @@ class NussbaumController(SearchedDirection, ControllerMixin):
     modifications: Modifications = modifications_field()
 
     def initial_state(self):
-        """theta_i(0) = 0, k0(0) = 0, zeta(0) = zeta0 (Section 4.1), and the search's entries."""
+        """theta_i(0) = 0, k0(0) = 0, zeta(0) = zeta0 (Section 4.1), the search's entries, and the
+        command filter's vf(0) = 0 where ``modifications.command_tau`` is on."""
         return {
             "theta": tuple(a.zeros(self.rule_chunk) for a in self.approximators),
             "k0": jnp.zeros(self.p),
             **self.search_state(),
+            **self.command_state(),
         }
 
     def __call__(self, x, xd, state):

@@ -132,6 +132,14 @@ REFERENCES = {
         "title": "Adaptive control in the presence of input constraints",
         "journal": "IEEE Transactions on Automatic Control", "volume": "39", "number": "11", "pages": "2325--2330",
         "year": "1994"}),
+    "farrell2009": ("article", {
+        "author": "Farrell, Jay A. and Polycarpou, Marios and Sharma, Manu and Dong, Wenjie",
+        "title": "Command filtered backstepping", "journal": "IEEE Transactions on Automatic Control",
+        "volume": "54", "number": "6", "pages": "1391--1395", "year": "2009", "doi": "10.1109/TAC.2009.2015562"}),
+    "plestan2010": ("article", {
+        "author": "Plestan, Franck and Shtessel, Yuri and Br{\\'e}geault, Vincent and Poznyak, Alexander",
+        "title": "New methodologies for adaptive sliding mode control", "journal": "International Journal of Control",
+        "volume": "83", "number": "9", "pages": "1907--1919", "year": "2010", "doi": "10.1080/00207179.2010.501385"}),
     "hansen2016": ("misc", {
         "author": "Hansen, Nikolaus", "title": "The {CMA} Evolution Strategy: A Tutorial", "year": "2016",
         "eprint": "1604.00772", "archiveprefix": "arXiv", "primaryclass": "cs.LG"}),

@@ -6,6 +6,13 @@ mean over each record interval as the line, the min-max over the interval's samp
 (a control that switches from sample to sample shows as a wide band, not as the value one sample
 caught). :func:`run_figure` is the figure an engineer reads for any scenario.
 
+A figure's cost does not grow with the run's length: each drawn series is reduced to the pixel
+columns of its axes before it is drawn (:func:`pixel_envelope`, :func:`band_envelope`: the first,
+least, largest and last sample of each of :data:`BINS_PER_COLUMN` bins per pixel column; a band's
+least and largest), so every extreme (a chattering band, a one-sample spike, a saturation) is still
+drawn and the picture is that of every sample; :func:`save_figure` reduces the series again for a
+file of more dots per inch than the figure was drawn for.
+
 Text that comes from a file (a scenario's title, varied paths and values) is drawn as plain text,
 never parsed as mathtext (``$x^$`` would be an error after the CSV was written), and a title is cut
 at :data:`TITLE_CHARS` characters.
@@ -25,7 +32,8 @@ from ..errors import ConfigError  # noqa: E402
 from ..io import atomic_write  # noqa: E402
 
 __all__ = ["paper_figure", "run_figure", "outcome_map", "save_figure", "sweep_map", "sweep_scatter", "sweep_histogram",
-           "tune_history", "TITLE_CHARS", "FORMATS", "FigureFiles", "figure_files", "parse_window"]
+           "tune_history", "TITLE_CHARS", "FORMATS", "FigureFiles", "figure_files", "parse_window",
+           "pixel_envelope", "band_envelope", "BINS_PER_COLUMN"]
 
 #: The file formats a figure can be written in.
 FORMATS = ("png", "pdf", "svg")
@@ -104,18 +112,181 @@ def _label(text):
     return _plain(text).replace("$", r"\$")
 
 
-def paper_figure(result, title="", zoom_from=0.5, span=None):
+#: Bins per pixel column of an axes that a drawn series is reduced to (two: a column's extremes are
+#: kept whichever way the axes' final width, after the layout, rounds its columns).
+BINS_PER_COLUMN = 2
+
+
+def _segments(t, bins):
+    """``(starts, ends, segment)`` of the samples of ``t`` (non-decreasing) in ``bins`` equal bins of
+    ``[t[0], t[-1]]``: the first and last index of each bin that holds a sample, and each sample's bin
+    (0, 1, ... over those bins)."""
+    import numpy as np
+
+    n = t.size
+    width = float(t[-1] - t[0])
+    if width > 0 and math.isfinite(width):
+        b = np.minimum(((t - t[0]) * (bins / width)).astype(np.intp), bins - 1)
+    else:
+        b = np.zeros(n, dtype=np.intp)
+    starts = np.flatnonzero(np.concatenate(([True], b[1:] != b[:-1])))
+    ends = np.concatenate((starts[1:], [n])) - 1
+    segment = np.repeat(np.arange(starts.size), ends - starts + 1)
+    return starts, ends, segment
+
+
+def _envelope_index(t, y, bins):
+    """The indices (increasing) that :func:`pixel_envelope` keeps; None where it keeps them all."""
+    import numpy as np
+
+    n = t.size
+    if n <= max(int(bins), 1):
+        return None
+    starts, ends, segment = _segments(t, int(bins))
+    position = np.arange(n)
+    keep = [starts, ends]
+    with np.errstate(invalid="ignore"):
+        for extreme in (np.fmin, np.fmax):  # a bin's least and largest value, NaN ignored
+            value = extreme.reduceat(y, starts)
+            keep.append(np.minimum.reduceat(np.where(y == value[segment], position, n), starts))
+    gap = np.isnan(y)
+    if gap.any():  # both sides of each edge of a gap (NaN: the line is broken there)
+        edge = np.flatnonzero(gap[1:] != gap[:-1])
+        keep += [edge, edge + 1]
+    keep = np.unique(np.concatenate(keep))
+    return keep[keep < n]
+
+
+def pixel_envelope(t, y, bins):
+    """A line's samples ``(t, y)`` reduced to what ``bins`` columns can show: ``(t_kept, y_kept)``.
+
+    ``t`` (non-decreasing) is cut into ``bins`` equal bins over ``[t[0], t[-1]]``; of the samples in
+    each bin, the first, the least, the largest and the last are kept, in time order (M4
+    aggregation: Jugel et al., "M4: a visualization-oriented time series data aggregation", PVLDB
+    7(10), 2014), so the global min and max, every bin's extremes and the first and last sample are
+    kept: a line drawn from them covers the pixels the full line covers where each pixel column
+    holds at least one bin. NaN (a gap in the line) is ignored by the extremes, and the samples on
+    both sides of each gap's edges are kept. With no more samples than bins, ``(t, y)`` is returned
+    as it is. Pure, vectorised (a few passes over the samples, no Python loop over them).
+    """
+    import numpy as np
+
+    t, y = np.asarray(t), np.asarray(y)
+    keep = _envelope_index(t, y, bins)
+    return (t, y) if keep is None else (t[keep], y[keep])
+
+
+def band_envelope(t, low, high, bins):
+    """A band ``low..high`` drawn as steps after each ``t`` (``fill_between(..., step="post")``),
+    reduced to ``bins`` columns: ``(t_kept, low_kept, high_kept)``.
+
+    Each of ``bins`` equal bins of ``[t[0], t[-1]]`` that holds samples becomes one step from its
+    first sample's time to the next bin's, from the least ``low`` to the largest ``high`` of its
+    samples (NaN ignored), and the last sample's time closes the last step: the reduced band covers
+    every sample's band, and is wider only within a bin (a fraction of a pixel column). So it fills
+    every pixel that a non-antialiased fill of every sample fills, and also the rows that the samples
+    of a pixel column reach for less than half of it (which that fill leaves out: an extreme of a
+    chattering band). With no more samples than bins, the band is returned as it is. Pure and
+    vectorised, as :func:`pixel_envelope`.
+    """
+    import numpy as np
+
+    t, low, high = np.asarray(t), np.asarray(low), np.asarray(high)
+    if t.size <= max(int(bins), 1):
+        return t, low, high
+    starts, _, _ = _segments(t, int(bins))
+    with np.errstate(invalid="ignore"):
+        lows, highs = np.fmin.reduceat(low, starts), np.fmax.reduceat(high, starts)
+    return (np.concatenate((t[starts], t[-1:])), np.concatenate((lows, lows[-1:])),
+            np.concatenate((highs, highs[-1:])))
+
+
+def _columns(ax, dpi):
+    """The bins a series of ``ax`` is reduced to at ``dpi``: :data:`BINS_PER_COLUMN` per pixel
+    column of the axes' width (the figure's width in inches x ``dpi`` x the axes' width fraction,
+    before the layout shrinks it: never fewer than the columns drawn)."""
+    width = ax.figure.get_figwidth() * float(dpi) * ax.get_position().width
+    return max(1, math.ceil(BINS_PER_COLUMN * width))
+
+
+class _Envelopes:
+    """A figure's reduced series: the full data of each drawn line and band, with the dots per inch
+    they were reduced for, so that :func:`save_figure` can reduce them again for more dots."""
+
+    def __init__(self, dpi):
+        self.dpi = float(dpi)
+        self.series = []  # (artist, axes, kind, full data)
+
+    def line(self, ax, t, y, *args, **kwargs):
+        (line,) = ax.plot(*pixel_envelope(t, y, _columns(ax, self.dpi)), *args, **kwargs)
+        self.series.append((line, ax, "line", (t, y)))
+        return line
+
+    def band(self, ax, t, low, high, **kwargs):
+        band = ax.fill_between(*band_envelope(t, low, high, _columns(ax, self.dpi)), **kwargs)
+        self.series.append((band, ax, "band", (t, low, high)))
+        return band
+
+    def refine(self, dpi):
+        """Reduce every series again where ``dpi`` is more than the figure's series were reduced for."""
+        if dpi <= self.dpi:
+            return
+        self.dpi = float(dpi)
+        for artist, ax, kind, data in self.series:
+            bins = _columns(ax, dpi)
+            if kind == "line":
+                artist.set_data(*pixel_envelope(*data, bins))
+            else:
+                artist.set_data(*band_envelope(*data, bins))
+
+
+_ENVELOPES = "_fuzzadapt_envelopes"
+
+
+def _reduced(fig, reduce, dpi):
+    """Mark ``fig``'s series to be reduced for ``dpi`` (``reduce`` False: every sample is drawn)."""
+    setattr(fig, _ENVELOPES, _Envelopes(dpi) if reduce else None)
+    return fig
+
+
+def _line(ax, t, y, *args, **kwargs):
+    """``ax.plot(t, y, ...)``, each column of a 2-D ``y`` a line of its own, reduced to the axes'
+    pixel columns where the figure is marked so (:func:`_reduced`)."""
+    import numpy as np
+
+    envelopes = getattr(ax.figure, _ENVELOPES, None)
+    y = np.asarray(y)
+    if envelopes is None:
+        return ax.plot(t, y, *args, **kwargs)
+    columns = [y] if y.ndim < 2 else [y[:, j] for j in range(y.shape[1])]
+    return [envelopes.line(ax, np.asarray(t), c, *args, **kwargs) for c in columns]
+
+
+def _fill(ax, t, low, high, **kwargs):
+    """``ax.fill_between(t, low, high, ...)``, reduced as :func:`_line` (``step="post"`` bands)."""
+    import numpy as np
+
+    envelopes = getattr(ax.figure, _ENVELOPES, None)
+    if envelopes is None or kwargs.get("step") != "post":
+        return ax.fill_between(t, low, high, **kwargs)
+    return envelopes.band(ax, np.asarray(t), np.asarray(low), np.asarray(high), **kwargs)
+
+
+def paper_figure(result, title="", zoom_from=0.5, span=None, dpi=DEFAULT_DPI, reduce=True):
     """A 2x2 figure of ``result`` as the paper lays out its figures; returns the Figure. ``span``
-    ``(t0, t1)``: draw that time span only (panel (d) from ``max(t0, zoom_from)``)."""
+    ``(t0, t1)``: draw that time span only (panel (d) from ``max(t0, zoom_from)``). Each series is
+    drawn reduced to its panel's pixel columns at ``dpi`` over the span the panel shows
+    (:func:`pixel_envelope`; ``reduce=False``: every sample)."""
     fig, axes = plt.subplots(2, 2, figsize=(10, 7), constrained_layout=True)
+    _reduced(fig, reduce, dpi)
     t = result.t
     t0, t1 = span if span is not None else (t[0] if t.size else 0.0, float("inf"))
     shown = result.window(t0, t1)
     for i, ax in enumerate(axes[0][: min(2, result.p)]):
-        ax.plot(t[shown], result.e[shown, i], ":", color="C0", label=f"$e_{i + 1}$")
+        _line(ax, t[shown], result.e[shown, i], ":", color="C0", label=f"$e_{i + 1}$")
         if result.relative_degrees[i] > 1:
-            ax.plot(t[shown], result.error_derivative(i, 1)[shown], "-", color="C3", lw=1.0,
-                    label=rf"$\dot e_{i + 1}$")
+            _line(ax, t[shown], result.error_derivative(i, 1)[shown], "-", color="C3", lw=1.0,
+                  label=rf"$\dot e_{i + 1}$")
         ax.set_title(f"({'ab'[i]}) tracking errors, output {i + 1}")
         ax.set_xlabel("t [s]")
         ax.legend(loc="upper right")
@@ -138,15 +309,16 @@ def paper_figure(result, title="", zoom_from=0.5, span=None):
 
 def _band(ax, t, result, name, i, mask, style, label, color):
     """The mean of signal ``name`` (v or u) over each record interval as a line, and its min-max
-    over every sample of the interval as a band; the record's own value where there are no bands."""
+    over every sample of the interval as a band; the record's own value where there are no bands.
+    Both reduced to the axes' pixel columns where the figure is (:func:`band_envelope`)."""
     sig = result.signals
     if f"{name}_mean" not in sig:
-        ax.plot(t, getattr(result, name)[mask, i], style, lw=1.0, color=color, label=label)
+        _line(ax, t, getattr(result, name)[mask, i], style, lw=1.0, color=color, label=label)
         return
     # not antialiased: a band that changes from one interval to the next would draw as faint stripes
-    ax.fill_between(t, sig[f"{name}_min"][mask, i], sig[f"{name}_max"][mask, i], color=color, alpha=0.3, lw=0,
-                    step="post", antialiased=False, label=f"{label}: min-max of every sample")
-    ax.plot(t, sig[f"{name}_mean"][mask, i], style, lw=1.0, color=color, label=f"{label}: mean per interval")
+    _fill(ax, t, sig[f"{name}_min"][mask, i], sig[f"{name}_max"][mask, i], color=color, alpha=0.3, lw=0,
+          step="post", antialiased=False, label=f"{label}: min-max of every sample")
+    _line(ax, t, sig[f"{name}_mean"][mask, i], style, lw=1.0, color=color, label=f"{label}: mean per interval")
 
 
 #: v and u share an axis unless the larger one's range over the drawn span is this many times the other's
@@ -180,13 +352,16 @@ def _unit(units, key, i=None):
     return f" [{_plain(value, 20)}]" if value else ""
 
 
-def run_figure(result, scenario, span=None):
+def run_figure(result, scenario, span=None, dpi=DEFAULT_DPI, reduce=True):
     """The figure an engineer reads: per output (a row), y and y_d; |e| on a log axis (the
     largest over each record interval); v commanded and u delivered (after the actuator) as the
     mean line with the min-max band over every sample, u on a right axis of its own where the two
     differ in scale by more than :data:`APART` (a command the actuator clips); and, for a controller with a Nussbaum gain,
     zeta and N(zeta) in a last row. Units from the scenario's ``[units]``; legends outside the data.
-    ``span`` ``(t0, t1)``: draw that time span only."""
+    ``span`` ``(t0, t1)``: draw that time span only. Each series is drawn reduced to its axes' pixel
+    columns at ``dpi`` (:func:`pixel_envelope`, :func:`band_envelope`: its picture, at a cost that
+    does not grow with the run's length; :func:`save_figure` refines it for a file of more dots per
+    inch); ``reduce=False`` draws every sample."""
     import numpy as np
 
     from ..tracking import offsets
@@ -197,19 +372,21 @@ def run_figure(result, scenario, span=None):
     nussbaum = result.zeta is not None
     rows = p + (1 if nussbaum else 0)
     fig, axes = plt.subplots(rows, 3, figsize=(15, 2.8 * rows + 0.8), squeeze=False, constrained_layout=True)
+    _reduced(fig, reduce, dpi)
     every = result.window(*span) if span is not None else np.ones(result.t.size, dtype=bool)
     t = result.t[every]
     twins = {}  # an inputs axis -> the right axis that holds u
     for i, state in enumerate(offsets(result.relative_degrees)):
         ax = axes[i][0]
-        ax.plot(t, result.y[every, i], color="C0", lw=1.2, label=f"y{i + 1}")
-        ax.plot(t, result.yd[every, i], "--", color="k", lw=1.0, label=f"y{i + 1}, desired")
+        _line(ax, t, result.y[every, i], color="C0", lw=1.2, label=f"y{i + 1}")
+        _line(ax, t, result.yd[every, i], "--", color="k", lw=1.0, label=f"y{i + 1}, desired")
         ax.set_ylabel(f"output {i + 1}{_unit(units, 'states', state)}")
         ax = axes[i][1]
         sig = result.signals
         worst = (np.maximum(np.abs(sig["e_min"][every, i]), np.abs(sig["e_max"][every, i])) if "e_min" in sig
                  else np.abs(result.e[every, i]))
-        ax.semilogy(t, np.where(worst > 0, worst, np.nan), color="C3", lw=1.0, label=f"|e{i + 1}| (max per interval)")
+        ax.set_yscale("log")
+        _line(ax, t, np.where(worst > 0, worst, np.nan), color="C3", lw=1.0, label=f"|e{i + 1}| (max per interval)")
         ax.set_ylabel(f"|e{i + 1}|{_unit(units, 'states', state)}")
         ax = axes[i][2]
         _band(ax, t, result, "v", i, every, "-", f"v{i + 1} commanded", "C0")
@@ -229,10 +406,10 @@ def run_figure(result, scenario, span=None):
         ax.set_ylabel(f"input {i + 1}{unit}" + (", v commanded" if ax in twins else ""))
     if nussbaum:
         ax = axes[p][0]
-        ax.plot(t, result.zeta[every], color="C4", lw=1.2, label="zeta")
+        _line(ax, t, result.zeta[every], color="C4", lw=1.2, label="zeta")
         ax.set_ylabel("zeta")
         ax = axes[p][1]
-        ax.plot(t, result.N[every], color="C5", lw=1.2, label="N(zeta)")
+        _line(ax, t, result.N[every], color="C5", lw=1.2, label="N(zeta)")
         ax.set_ylabel("N(zeta)")
         axes[p][2].axis("off")
     for row in axes:
@@ -488,12 +665,16 @@ _METADATA = {"png": None, "pdf": {"CreationDate": None, "ModDate": None}, "svg":
 def save_figure(fig, path, dpi=DEFAULT_DPI, files=None):
     """Write a figure without leaving a half-written file: as PNG at ``path`` (``dpi``), or, with
     ``files`` (a :class:`FigureFiles`), in each of its formats beside ``path`` (its suffix
-    replaced). Returns the paths written."""
+    replaced). Returns the paths written. A figure whose series were reduced to its pixel columns
+    (:func:`run_figure`, :func:`paper_figure`) is reduced again for a larger ``dpi`` first."""
     targets = [("png", Path(path), dpi)] if files is None else [
         (fmt, target, files.dpi) for fmt, target in zip(files.formats, files.paths(path))]
     try:
         with matplotlib.rc_context(_VECTOR):
             for fmt, target, dots in targets:
+                envelopes = getattr(fig, _ENVELOPES, None)
+                if envelopes is not None:
+                    envelopes.refine(dots)
                 atomic_write(target, lambda tmp, fmt=fmt, dots=dots: fig.savefig(
                     tmp, dpi=dots, format=fmt, metadata=_METADATA[fmt]))
     finally:

@@ -83,7 +83,7 @@ def recommended_table(rows):
         return "-" if x is None else format(x, fmt)
 
     lines = ["| spec | direction | horizon [s] | bounded | late max abs(e): largest | median | within 5e-3 | "
-             "median chattering [1/s] | peak abs(e), transient | fuzzy inputs outside (largest share) | "
+             "median chattering [units of v / s] | peak abs(e), transient | fuzzy inputs outside (largest share) | "
              "first divergence [s] | target | met |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
@@ -153,7 +153,7 @@ def ablation_table(rows):
         return "-" if x is None else format(x, fmt)
 
     lines = ["| spec | case | change | direction | bounded | late max abs(e): largest | median | within 5e-3 | "
-             "median chattering [1/s] | peak abs(e): largest | peak abs(v): median |",
+             "median chattering [units of v / s] | peak abs(e): largest | peak abs(v): median |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| `{r['spec']}` | `{r['case']}` | {r['change']} | "

@@ -38,7 +38,7 @@ def study_markdown(rows, horizon):
         sub = [r for r in rows if r["option"] == option]
         ok = sum(1 for r in sub if r["bounded"])
         lines += [f"## option `{option}`: {ok} of {len(sub)} runs bounded", "",
-                  f"| scenario | direction | N | dt [s] | outcome | max abs(e), last {last:g} s | max abs(v), t > 1 s | final zeta | chattering [1/s] |",
+                  f"| scenario | direction | N | dt [s] | outcome | max abs(e), last {last:g} s | max abs(v), t > 1 s | final zeta | chattering [units of v / s] |",
                   "|---|---|---|---|---|---|---|---|---|"]
         for r in sub:
             outcome = "bounded" if r["bounded"] else f"diverged at {r['t_end']:.2f} s"
@@ -123,8 +123,8 @@ def long_runs_table(rows):
 
 def cost_table(rows):
     """Paper vs ``-robust`` on the paper's 10 s (rows of :func:`~fuzzadapt.studies.long_runs.cost_rows`)."""
-    lines = ["| scenario | paper: max abs(e), 5-10 s | -robust: max abs(e), 5-10 s | paper: chattering of v, 5-10 s [1/s] "
-             "| -robust: chattering [1/s] |", "|---|---|---|---|---|"]
+    lines = ["| scenario | paper: max abs(e), 5-10 s | -robust: max abs(e), 5-10 s | paper: chattering of v, 5-10 s [units of v / s] "
+             "| -robust: chattering [units of v / s] |", "|---|---|---|---|---|"]
     for base in dict.fromkeys(r["scenario"] for r in rows):
         paper = next(r for r in rows if r["name"] == base)
         robust = next(r for r in rows if r["name"] == f"{base}-robust")
