@@ -20,57 +20,14 @@ import pytest
 
 from fuzzadapt.compare.front import dominance_rows, dominates, front_dominance, pareto_front, point_rows
 
-TINY = """
-base = "robot-deadzone"
-name = "tiny"
-[simulation]
-dt = 1.0e-3
-record_dt = 1.0e-2
-[controller]
-robust = "tanh"
-robust_width = 0.2
-[[controller.fuzzy]]
-inputs = ["x1", "x3"]
-intervals = [[-2.0, 2.0], [-2.0, 2.0]]
-sets = 2
-[[controller.fuzzy]]
-inputs = ["x1", "x3"]
-intervals = [[-2.0, 2.0], [-2.0, 2.0]]
-sets = 2
-[units]
+from test_compare import SPEC as TINY_SPEC, TINY as TINY_SCENARIO  # the tiny scenario and spec of test_compare
+
+TINY = TINY_SCENARIO + """[units]
 inputs = ["N m", "N m"]
 """
 
 # a: as it is; b: tuned at two weightings (points b-w1, b-w2, and b as shipped); c: three variants
-SPEC = """
-name = "compare-fronts"
-title = "tiny fronts"
-base = "tiny.toml"
-horizon = 1.0
-dt = 1.0e-3
-window = [0.5, 1.0]
-reference = "a"
-
-[set]
-"conditions.noise_std" = [1e-3, 0.0, 1e-3, 0.0]
-
-[grid]
-"plant.x0[0]" = [0.5, 0.3]
-
-[random]
-samples = 2
-seed = 3
-"plant.me" = { uniform = [1.0, 3.0] }
-
-[[controllers]]
-name = "a"
-label = "law A"
-
-[[controllers]]
-name = "b"
-label = "law B"
-set = { "controller.k1" = [5.0, 5.0] }
-
+SPEC = TINY_SPEC.replace('name = "compare-tiny"\ntitle = "tiny comparison"', 'name = "compare-fronts"\ntitle = "tiny fronts"') + """
 [[controllers]]
 name = "c"
 label = "law C"

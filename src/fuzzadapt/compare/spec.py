@@ -188,16 +188,10 @@ class CompareFile(SpecFile, Conditions):
 
     def point_names(self):
         """``((point, controller), ...)``: the held-out cases (module docstring), in the spec's order."""
-        weighted = self.tune is not None and self.tune.weightings is not None
-        out = []
-        for c in self.controllers:
-            if c.variants:
-                out += [(f"{c.name}-v{j + 1}", c.name) for j in range(len(c.variants))]
-            elif weighted and c.name in self.tune.params:
-                out += [(f"{c.name}-w{k + 1}", c.name) for k in range(len(self.tune.weightings))] + [(c.name, c.name)]
-            else:
-                out.append((c.name, c.name))
-        return tuple(out)
+        tune = self.tune
+        plan = _point_plan(self.controllers, (tune.weightings or ()) if tune is not None else (),
+                           tune.params if tune is not None else ())
+        return tuple((name, controller.name) for name, controller, _, _ in plan)
 
     def references(self):
         """The names others are paired against: ``reference`` as a tuple, the first controller by
@@ -307,21 +301,40 @@ def _relative(base, source):
     return str(beside) if beside.is_file() else base
 
 
+def _point_plan(controllers, weightings, tuned):
+    """``((point, controller, kind, k), ...)``: the names of the held-out cases (module docstring) in
+    the spec's order, for controllers with ``name`` and ``variants`` (the file's tables or
+    :class:`Controller` s): a family of variants is ``name-v1, ...`` (``"variant"``, k its number),
+    a controller in ``tuned`` with ``weightings`` is ``name-w1, ...`` (``"weighting"``) and ``name``
+    (``"shipped"``), any other is ``name`` (``"own"``); k None for those two."""
+    out = []
+    for c in controllers:
+        if c.variants:
+            out += [(f"{c.name}-v{j}", c, "variant", j) for j in range(1, len(c.variants) + 1)]
+        elif weightings and c.name in tuned:
+            out += [(f"{c.name}-w{k}", c, "weighting", k) for k in range(1, len(weightings) + 1)]
+            out.append((c.name, c, "shipped", None))
+        else:
+            out.append((c.name, c, "own", None))
+    return tuple(out)
+
+
 def _points(spec, controllers):
     """The :class:`Point` s of a validated :class:`CompareFile` (module docstring)."""
     weightings = tuple(spec.tune.weightings or ()) if spec.tune is not None else ()
     tuned = set(spec.tune.params) if spec.tune is not None else set()
     out = []
-    for c in controllers:
-        if c.variants:
-            out += [Point(f"{c.name}-v{j}", f"{c.label}, v{j}", c.base, c.fixed + v, c.labels, c.name, "variant",
-                          variant=(j, v)) for j, v in enumerate(c.variants, 1)]
-        elif weightings and c.name in tuned:
-            out += [Point(f"{c.name}-w{k}", f"{c.label}, w{k}", c.base, c.fixed, c.labels, c.name, "weighting",
-                          weighting=(k, w)) for k, w in enumerate(weightings, 1)]
-            out.append(Point(c.name, f"{c.label}, shipped", c.base, c.fixed, c.labels, c.name, "shipped"))
+    for name, c, kind, k in _point_plan(controllers, weightings, tuned):
+        if kind == "variant":
+            v = c.variants[k - 1]
+            out.append(Point(name, f"{c.label}, v{k}", c.base, c.fixed + v, c.labels, c.name, kind, variant=(k, v)))
+        elif kind == "weighting":
+            out.append(Point(name, f"{c.label}, w{k}", c.base, c.fixed, c.labels, c.name, kind,
+                             weighting=(k, weightings[k - 1])))
+        elif kind == "shipped":
+            out.append(Point(name, f"{c.label}, shipped", c.base, c.fixed, c.labels, c.name, kind))
         else:
-            out.append(Point(c.name, c.label, c.base, c.fixed, c.labels, c.name))
+            out.append(Point(name, c.label, c.base, c.fixed, c.labels, c.name))
     return tuple(out)
 
 
