@@ -158,5 +158,10 @@ def test_the_command_line_turns_jax_s_persistent_cache_on_unless_told_not_to(tmp
     env = {}
     assert use_jax_cache(env) == str(tmp_path / ".cache" / "fuzzadapt" / "jax") == env["JAX_COMPILATION_CACHE_DIR"]
     assert use_jax_cache({"JAX_COMPILATION_CACHE_DIR": "/elsewhere"}) == "/elsewhere"  # the user's is kept
+    assert env["JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS"] == "0"  # the small eager programs are kept too
+    mine = {"JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS": "2"}
+    use_jax_cache(mine)
+    assert mine["JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS"] == "2"
     off = {"FUZZADAPT_JAX_CACHE": "0"}
     assert use_jax_cache(off) is None and "JAX_COMPILATION_CACHE_DIR" not in off
+    assert "JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS" not in off

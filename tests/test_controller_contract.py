@@ -12,7 +12,8 @@ import pytest
 import fuzzadapt  # noqa: F401  (float64)
 from fuzzadapt.config import build, load_scenario, parse_scenario, scenario_data
 from fuzzadapt.controllers import DirectionSearch, OpenLoop, Update
-from fuzzadapt.controllers.update import SampledLaw
+from fuzzadapt.controllers.update import SampledLaw, SteppedRate
+from fuzzadapt.fuzzy import RuleVector
 from fuzzadapt.protocols import Controller
 
 SMALL = """
@@ -77,6 +78,13 @@ def _file(folder, name, base, text):
     return path
 
 
+def _dense(rates):
+    """The rates with each :class:`SteppedRate` (a whole vector's law over its firing rules) as the
+    vector it stands for, held as its entry is (a RuleVector of one chunk)."""
+    return jax.tree_util.tree_map(lambda r: RuleVector((r.vector(),)) if isinstance(r, SteppedRate) else r, rates,
+                                  is_leaf=lambda r: isinstance(r, SteppedRate))
+
+
 def _same_structure(a, b):
     return jax.tree_util.tree_structure(a) == jax.tree_util.tree_structure(b) and all(
         np.shape(x) == np.shape(y) for x, y in zip(jax.tree_util.tree_leaves(a), jax.tree_util.tree_leaves(b)))
@@ -92,14 +100,14 @@ def test_the_update_names_the_state_with_its_structure_and_one_advance_applies_i
     assert isinstance(update, Update) and np.shape(v) == (2,)
     assert set(update.rates) | set(update.exact) == set(state)
     assert set(update.lags) <= set(update.rates) and set(update.restarts) <= set(state)
-    for part in (update.rates, update.exact):
+    for part in (_dense(update.rates), update.exact):
         for key, value in part.items():
             assert _same_structure(value, state[key]), (name, key)
     new = ctrl.advance(state, update, 1e-3)
     assert _same_structure(new, state)
     plain = [k for k in update.rates if k not in update.exact and k not in update.lags and k not in update.restarts]
     for key in plain:  # a rate alone is forward Euler (before the projections, none of which acts here)
-        euler = jax.tree_util.tree_map(lambda a, d: a + 1e-3 * d, state[key], ctrl.held(update.rates)[key])
+        euler = jax.tree_util.tree_map(lambda a, d: a + 1e-3 * d, state[key], _dense(ctrl.held(update.rates))[key])
         for got, want in zip(jax.tree_util.tree_leaves(new[key]), jax.tree_util.tree_leaves(euler)):
             np.testing.assert_array_equal(np.asarray(got), np.asarray(want), err_msg=f"{name}: {key}")
     for key in set(update.exact) - set(update.rates) - set(update.restarts):  # an exact value alone is the new one

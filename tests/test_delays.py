@@ -160,7 +160,11 @@ def test_time_varying_delay_agrees_with_jitcdde():
     dde.set_integration_parameters(atol=1e-13, rtol=1e-13, first_step=1e-5, max_step=1e-2)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        dde.integrate_blindly(1.6, 1e-5)  # past the first propagated discontinuity, fixed steps
+        # past the first propagated discontinuity, fixed steps. The step sets the reference's error
+        # (first order in it, from the discontinuity): measured -0.43523021254 at 1e-5, 1.1e-8 away
+        # at 5e-5 (2.8e-9 at 2e-5), two orders below the 1e-6 judged here; 5e-5 costs a fifth of
+        # 1e-5's time (160 000 Python-level steps took 8 s)
+        dde.integrate_blindly(1.6, 5e-5)
         theirs = float(dde.integrate(10.0)[0])
     assert abs(ours - theirs) <= 1e-6, (ours, theirs)
 

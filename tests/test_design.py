@@ -65,6 +65,43 @@ def test_recommended_1khz_preset_on_the_robot_is_the_shipped_recommendation_but_
     assert a["modifications"]["direction_search"] == "hysteresis-channels" and a["modifications"]["k0_bound"] == 8.0
 
 
+def test_smooth_1khz_preset_on_the_robot_is_the_shipped_gentle_law_but_the_dead_zones(tmp_path):
+    """issue 34: the preset of the law gentle on the actuator gives back robot-deadzone-smooth-1khz on
+    the robot with its amplifier (u_max 30 N m): lambda 12, the command filter of 10 sample periods,
+    limit-aware at v = (30 + 6) / 2 = 18, every value within 0.1 %, except the adaptation dead-zones
+    (the presets' floor, as the recommendation's) and the k0 layer, twice them (0.0931 and 0.0621
+    against the shipped 0.06). Without u_max there is no limit."""
+    path = _preset_file(tmp_path, "robot-deadzone", "smooth-1khz", "[conditions]\nu_max = [30.0, 30.0]\n")
+    preset = load_scenario(str(path)).controller
+    shipped = load_scenario("robot-deadzone-smooth-1khz").controller
+    a, b = preset.model_dump(), shipped.model_dump()
+    da, db = a["modifications"].pop("deadzone"), b["modifications"].pop("deadzone")
+    la, lb = a["modifications"].pop("k0_layer"), b["modifications"].pop("k0_layer")
+    assert _close(a, b), {k: (a[k], b[k]) for k in a if not _close(a[k], b[k])}
+    assert _close(da, [0.04657, 0.03105]) and _close(la, [0.09314, 0.0621]) and lb == [0.06, 0.06]
+    assert a["modifications"]["limit"] == [18.0, 18.0] and a["modifications"]["command_tau"] == [0.01, 0.01]
+    bare = load_scenario(str(_preset_file(tmp_path, "robot-deadzone", "smooth-1khz"))).controller.model_dump()
+    assert not bare["modifications"]["limit_aware"] and bare["modifications"]["command_tau"] == [0.01, 0.01]
+
+
+def test_a_three_output_structure_past_4096_rules_is_reduced_and_the_others_kept():
+    """issue 34: the paper's structure grows as 3^(n + p - 1): on the quadrotor's attitude (n = 6,
+    p = 3) 6561 + 2187 + 729 rules. A preset keeps it up to 4096 rules in all (the robot's 243 + 81,
+    the arm-belt's 2187 + 729 + 243) and past that gives each system of more than 729 rules 3 sets
+    on its own channel's states and 2 on every other input: 576 + 288 + 729."""
+    def rules(path):
+        data, label = scenario_data(str(EXAMPLES / path))
+        tables = resolve("robust-1khz", plant_scales(data, label, dt=1e-3))["fuzzy"]
+        return [math.prod(t["sets"]) if isinstance(t["sets"], list) else 3 ** len(t["inputs"]) for t in tables], tables
+
+    assert rules("robot.toml")[0] == [243, 81]
+    assert rules("arm-belt.toml")[0] == [2187, 729, 243]
+    counts, tables = rules("quadrotor.toml")
+    assert counts == [576, 288, 729]
+    assert tables[0]["sets"] == [3, 3, 2, 2, 2, 2, 2, 2] and tables[1]["sets"] == [2, 2, 3, 3, 2, 2, 2]
+    assert tables[2]["sets"] == 3 and tables[0]["inputs"][-2:] == ["v2", "v3"]
+
+
 def test_robust_preset_at_10khz_is_robot_deadzone_robust(tmp_path):
     path = _write(tmp_path / "p.toml", 'base = "robot-deadzone"\nname = "p"\n[controller]\npreset = "robust"\n')
     a = load_scenario(str(path)).controller.model_dump()
@@ -439,3 +476,16 @@ def test_show_gives_every_default_its_source():
                                                                "(fuzzadapt.config.schema)")
     assert "= inf" in lines["controller.modifications.k0_bound"]
     assert lines["plant.m1"].endswith("robot-deadzone.toml:17")  # a file's value keeps its line
+
+
+def test_show_of_a_ranged_param_gives_its_lines_not_a_default(tmp_path):
+    """A param the file writes as ``{ value, range }`` (the schema resolves it to its value) is the
+    file's, shown with its line; it is not a default, and the table of it broke ``show`` before."""
+    from fuzzadapt.config.origins import show_text
+
+    path = _write(tmp_path / "q.toml", f'base = "{EXAMPLES / "quadrotor.toml"}"\nname = "q"\n'
+                                       '[controller]\npreset = "robust-1khz"\n')
+    lines = {line.split(" = ")[0]: line for line in show_text(str(path)).splitlines()}
+    assert lines["plant.params.Wr.value"].endswith("quadrotor.toml:18")
+    assert lines["plant.params.Wr.range"].endswith("quadrotor.toml:18")
+    assert "plant.params.Wr" not in lines

@@ -249,8 +249,6 @@ def test_no_compiler_names_engine_c_and_what_to_install(run_cli, tmp_path, monke
     (["sweep", "robot-payload-montecarlo", "--quick", "--engine", "c", "--batch", "4"], "drop --batch"),
     (["tune", "tune-robot-deadzone-1khz", "--quick", "--engine", "c", "--method", "gradient"], "drop --engine c"),
     (["run", "robot-deadzone", "--engine", "fortran"], "--engine"),
-    # measurement noise draws from JAX's random generator, which has no C translation: named, with the way out
-    (["run", "robot-deadzone-encoders-1khz", "--engine", "c", "--t-final", "0.2"], "`random_seed` has no C"),
 ])
 @pytest.mark.needs_cc
 def test_bad_engine_options_exit_2(run_cli, tmp_path, args, says):
@@ -263,13 +261,46 @@ def test_bad_engine_options_exit_2(run_cli, tmp_path, args, says):
 
 
 @pytest.mark.needs_cc
-def test_a_sweep_of_an_untranslatable_loop_writes_nothing(run_cli, tmp_path):
+def test_a_noisy_rig_runs_in_c_as_in_jax(run_cli, tmp_path):
+    """Sensor noise on the C engine: the draws of ``jax.random`` on the same keys, handed to the C
+    (conditions.NoiseDraws), so a rig's sweep (noise, quantisation, an estimator) gives the JAX
+    engine's table to rounding (the rounding a noise-free loop shows too)."""
     spec = tmp_path / "noisy.toml"
     spec.write_text('base = "robot-deadzone-encoders-1khz"\nhorizon = 0.2\nwindow = [0.0, 0.2]\n\n'
                     '[grid]\n"plant.x0[0]" = [0.3, 0.5]\n')
-    r = run_cli(["sweep", str(spec), "--engine", "c", "--workers", "1", "--out", str(tmp_path / "out")], tmp_path)
-    assert r.returncode == 2 and "`random_seed` has no C" in r.stderr and "--engine jax" in r.stderr
-    assert "Traceback" not in r.stderr and not (tmp_path / "out").exists()
+    tables = {}
+    for engine in ("c", "jax"):
+        out = tmp_path / engine
+        r = run_cli(["sweep", str(spec), "--engine", engine, "--workers", "1", "--out", str(out)], tmp_path)
+        assert r.returncode == 0, r.stderr
+        tables[engine] = pd.read_parquet(out / "sweep.parquet")
+    c, j = tables["c"], tables["jax"]
+    assert list(c.columns) == list(j.columns) and len(c) == 2 and j["success"].all()
+    for col in ("max_e_1", "max_e_2", "tv_1", "energy_1"):
+        _close(c[col].to_numpy(), j[col].to_numpy(), col)
+
+
+def test_the_c_engine_reads_the_draws_jax_random_makes():
+    """The noise table the C engine is handed holds, bit for bit, the z_k that ``jax.random`` draws
+    for sample k on the loop's key, and ``measure`` reads row ``k - first`` of it (a table one
+    sample off reads other draws). The sum ``x + std z`` itself may round differently where XLA
+    fuses it otherwise (a fused multiply-add), hence 1e-15 there."""
+    from fuzzadapt.simulation.conditions import Conditions, normal_draws
+
+    cond = Conditions(noise_std=[1.0e-3, 2.0e-3, 0.0], seed=11)
+    draws = normal_draws(11, 500, 400, 3)
+    for k in (500, 501, 777, 899):
+        one = jax.random.normal(jax.random.fold_in(jax.random.key(cond.seed), k), (3,), dtype=float)
+        assert np.asarray(draws.z[k - 500]).tobytes() == np.asarray(one).tobytes()
+    ks = jnp.arange(500, 900)
+
+    def reads(c):
+        return np.asarray(jax.jit(jax.vmap(lambda k: c.measure(jnp.zeros(3), k)))(ks))
+
+    drawn = reads(cond)
+    assert float(np.std(drawn[:, 0])) > 0.5e-3
+    np.testing.assert_allclose(reads(cond.with_draws(draws)), drawn, rtol=1e-15, atol=0.0)
+    assert np.max(np.abs(reads(cond.with_draws(normal_draws(11, 501, 400, 3))) - drawn)) > 1e-4
 
 
 def test_a_damaged_cached_build_is_rebuilt_with_a_note(tmp_path, capsys):
@@ -317,3 +348,43 @@ def test_run_engine_c_on_a_damaged_cache_notes_it_and_gives_the_result(run_cli, 
     a = pd.read_csv(tmp_path / "a" / "robot-deadzone.csv")
     b = pd.read_csv(tmp_path / "b" / "robot-deadzone.csv")
     pd.testing.assert_frame_equal(a, b)
+
+
+@pytest.mark.needs_cc
+def test_compare_engine_c_gives_the_jax_comparison(tmp_path):
+    """``compare --engine c``: the tunings and the held-out runs on the C engine (a noisy tiny
+    comparison, test_compare's) give the JAX engine's trials and table to rounding."""
+    from fuzzadapt import compare
+
+    from test_compare import TINY, TUNED
+
+    (tmp_path / "tiny.toml").write_text(TINY)
+    spec = tmp_path / "spec.toml"
+    spec.write_text(TUNED)
+    c = compare.run(spec, None, workers=1, compute="c", progress=False)
+    j = compare.run(spec, None, workers=1, progress=False)
+    assert "compiled C" in c.facts["engine"] and "compiled C" not in j.facts["engine"]
+    assert c.tunings["b"].best.keys() == j.tunings["b"].best.keys()
+    for key, value in j.tunings["b"].best.items():
+        _close(c.tunings["b"].best[key], value, key)
+    fc, fj = c.frame.sort_values("index"), j.frame.sort_values("index")
+    assert len(fc) == len(fj) and fj["success"].all()
+    for col in ("max_e", "tv", "energy", "ise"):
+        _close(fc[col].to_numpy(), fj[col].to_numpy(), col)
+
+
+@pytest.mark.needs_cc
+def test_design_engine_c_designs_on_the_c_engine(tmp_path):
+    """``design --engine c``: the plan measured on the C engine, every run on it; the quick design
+    of test_design's small pendulum validates and names the engine."""
+    from fuzzadapt.design.command import QUICK
+    from fuzzadapt.design.core import Settings, design
+
+    from test_design import SMALL
+
+    plant = tmp_path / "small.toml"
+    plant.write_text(SMALL.format(gain="2.0"))
+    result = design(plant, dt=1e-3, budget="2m", settings=Settings(**QUICK), workers=1, directions=("+1",),
+                    compute="c")
+    assert "compiled C" in result.facts["engine"]
+    assert result.chosen is not None and result.ranges["per_sample_s"] > 0

@@ -53,7 +53,7 @@ def test_the_rule_system_s_jit_call_computes_what_its_body_does():
 
         def plain(z):
             if basis.chunking(limit)[1] == 1:
-                return (basis(z),), basis.firing(z)
+                return (), basis.firing(z)
             return basis.strengths_by_chunk(z, limit), None
 
         closed = jax.make_jaxpr(marked)(z[0])

@@ -80,7 +80,9 @@ def test_the_delivered_command_is_the_filter_state_in_the_closed_loop():
     tau = np.array([0.005, 0.01])
     scenario = load_scenario(RECOMMENDED, [f"{MODS}command_tau={tau.tolist()}"])
     system, x0 = build(scenario)
-    dt, n = scenario.simulation.dt, 300
+    # 150 samples (0.15 s, 15 and 30 of the filters' time constants), each judged on its own in
+    # eager JAX (~30 ms a sample for the two loops below): the check is per sample, not on the length
+    dt, n = scenario.simulation.dt, 150
     ctrl = OnlineController.from_scenario(scenario)
     law = ctrl.controller
     a = np.exp(-dt / tau)
@@ -124,7 +126,9 @@ def test_the_rate_clip_bounds_every_step_and_freezes_the_clipped_channels():
     ctrl, cfree = system.controller, free.controller
     state = ctrl.initial_state()
     clipped_seen, free_seen = 0, 0
-    for k in range(400):
+    # 150 samples, each judged on its own (eager JAX, ~15 ms a sample): measured 155 clipped and 145
+    # free channel-samples over them (390 and 410 over 400), seven times the 20 asked of each below
+    for k in range(150):
         x, xd = _perturbed(ctrl, system.reference, k * dt, 0.3)
         _, upd = ctrl(x, xd, state)
         _, ufree = cfree(x, xd, state)  # the same law and state, the rate not clipped

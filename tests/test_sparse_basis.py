@@ -16,6 +16,7 @@ import pytest
 
 import fuzzadapt  # noqa: F401  (float64)
 from fuzzadapt.controllers import FuzzyApproximator, KnownDirectionController, Modifications, NussbaumController
+from fuzzadapt.controllers.approximator import RuleRate
 from fuzzadapt.fuzzy import RULE_CHUNK, GridBasis, RuleVector
 
 # (lo, hi, sets): the paper's two bases, two, three and four sets, mixed counts
@@ -140,6 +141,30 @@ def test_rule_vectors_under_vmap():
     np.testing.assert_allclose(np.asarray(dots), thetas @ np.asarray(basis(z)), rtol=1e-14)
     norms = jax.vmap(lambda rv: rv.norm())(held)
     np.testing.assert_allclose(np.asarray(norms), np.linalg.norm(thetas, axis=1), rtol=1e-14)
+
+
+@pytest.mark.parametrize("name", sorted(BASES))
+def test_a_whole_vector_s_law_steps_over_the_firing_rules_as_the_dense_law(name):
+    """The law of a vector held whole (:class:`RuleRate`: the firing rules only, never a dense psi)
+    against the dense law ``theta + dt active (decay theta + gain psi)`` with psi from the dense
+    basis, at random states, set centres, the domain's edges and beyond it: equal to 1e-13."""
+    basis = _basis(name)
+    approx = FuzzyApproximator(basis, tuple(f"x{j + 1}" for j in range(basis.n_inputs)))
+    rng = np.random.default_rng(13)
+    for z in _points(basis, seed=9, count=20):
+        value = approx.evaluate(jnp.asarray(z), None, None, None)
+        assert value.pieces == () and value.firing is not None  # no dense psi is formed
+        theta = rng.normal(scale=5.0, size=basis.size)
+        start = rng.normal(scale=5.0, size=basis.size)
+        decay, gain, active, dt = -rng.uniform(0.0, 50.0), rng.normal(scale=100.0), float(rng.integers(0, 2)), 1e-3
+        rate = value.law(basis.split(theta, None), decay, gain, active)
+        assert isinstance(rate, RuleRate)
+        psi = np.asarray(basis(z))
+        dense_rate = active * (decay * theta + gain * psi)
+        np.testing.assert_allclose(np.asarray(rate), dense_rate, rtol=1e-13, atol=1e-13)
+        stepped = rate.step(basis.split(start, None), dt)
+        assert isinstance(stepped, RuleVector) and len(stepped.chunks) == 1
+        np.testing.assert_allclose(np.asarray(stepped), start + dt * dense_rate, rtol=1e-13, atol=1e-13)
 
 
 # --- the controllers on the paper's bases, against the dense laws ----------------------------------

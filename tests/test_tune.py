@@ -244,7 +244,12 @@ def test_a_damaged_trial_storage_is_read_back_or_computed_again(cma_run, tmp_pat
 def test_a_population_is_one_campaign_on_any_engine():
     """CMA-ES's first generation judged in this process and as one vmapped batch: the same costs to
     rounding on a smooth law (a switching law may flip a decision: docs/campaigns.md)."""
-    spec = SMOOTH | {"population": 4, "seed": 1}
+    # the trials compared here are the training runs; the validation that each tune.run ends with
+    # (its held-out runs, SMOOTH's 2 s over 2 draws, on either engine) takes no part in the check:
+    # one shorter held-out run keeps that step (and the batched engine's validation) exercised
+    spec = SMOOTH | {"population": 4, "seed": 1,
+                     "validate": {"horizon": 1.0, "window": [0.5, 1.0],
+                                  "random": {"samples": 1, "seed": 9, "plant.me": {"uniform": [1.5, 2.5]}}}}
     inline = tune.run(spec, trials=4, workers=1, progress=False).trials
     batched = tune.run(spec, trials=4, batch=8, progress=False).trials
     # measured: 3e-10 and below, but 4.6e-6 for the candidate at k1's lower bound (cost 34, an

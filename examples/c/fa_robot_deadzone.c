@@ -48,7 +48,7 @@ static void fa_robot_deadzone_prepare(fa_robot_deadzone_params *params)
     /* v4: written into params->derived.c2 */
     params->derived.c2[0] = params->controller_lam[1];
     params->derived.c2[1] = v3;
-    /* controllers/base.py:193 (ControllerMixin._theta_laws.<locals>.<genexpr>) */
+    /* controllers/base.py:194 (ControllerMixin._theta_laws.<locals>.<genexpr>) */
     fa_real v9 = (-params->controller_sigma[0]);  /* 23 neg */
     fa_real v10 = (v9 * params->controller_gamma1[0]);  /* 26 mul */
     fa_real v11 = (-params->controller_sigma[1]);  /* 31 neg */
@@ -68,7 +68,7 @@ static void fa_robot_deadzone_prepare(fa_robot_deadzone_params *params)
     params->derived.c5 = v12;
 }
 
-/* A rule system's evaluation, the jit call rules_81 of the jaxpr (fuzzy.py:328 (GridBasis.evaluate)), equation by
+/* A rule system's evaluation, the jit call rules_81 of the jaxpr (fuzzy.py:329 (GridBasis.evaluate)), equation by
         equation: in0[4], in1[4], in2[4], in3[4] -> out0[27], out1[27], out2[27] (the call's operands and results, in
         order; a constant operand is folded into the body). */
 FA_NOINLINE static void fa_robot_deadzone_rules_81(const fa_real *in0, const fa_real *in1, const fa_real *in2, const
@@ -141,7 +141,7 @@ FA_NOINLINE static void fa_robot_deadzone_rules_81(const fa_real *in0, const fa_
     }
 }
 
-/* A rule system's evaluation, the jit call rules_243 of the jaxpr (fuzzy.py:328 (GridBasis.evaluate)), equation by
+/* A rule system's evaluation, the jit call rules_243 of the jaxpr (fuzzy.py:329 (GridBasis.evaluate)), equation by
         equation: in0[5], in1[5], in2[5], in3[5] -> out0[27], out1[27], out2[27], out3[27], out4[27], out5[27],
         out6[27], out7[27], out8[27] (the call's operands and results, in order; a constant operand is folded into the
         body). */
@@ -350,7 +350,7 @@ static void fa_robot_deadzone_law(const fa_robot_deadzone_params *params, const 
     (void)inp;
     (void)out;
     (void)next;
-    /* controllers/base.py:142 (ControllerMixin.filtered_error) */
+    /* controllers/base.py:143 (ControllerMixin.filtered_error) */
     fa_real v2[4];  /* 2 sub */
     for (int i0 = 0; i0 < 4; ++i0) {
         v2[i0] = (inp[i0 + 4] - inp[i0]);
@@ -374,26 +374,26 @@ static void fa_robot_deadzone_law(const fa_robot_deadzone_params *params, const 
     fa_real v8 = (state->zeta * state->zeta);  /* 10 integer_pow */
     fa_real v9 = FA_M(exp)(v8);  /* 11 exp */
     fa_real v10 = (v7 * v9);  /* 12 mul */
-    /* controllers/base.py:242 (SearchedDirection.searched) */
+    /* controllers/base.py:243 (SearchedDirection.searched) */
     fa_real gain_11 = (-v10);  /* 13 neg */
     /* controllers/robust.py:46 (RobustTerm.__call__) */
     fa_real v13[2];  /* 15 sign */
     for (int i0 = 0; i0 < 2; ++i0) {
         v13[i0] = fa_sign(v5[i0]);
     }
-    /* controllers/approximator.py:67 (FuzzyApproximator._inputs) */
+    /* controllers/approximator.py:71 (FuzzyApproximator._inputs) */
     fa_real v14[4];  /* 24 stack */
     v14[0] = inp[0];
     v14[1] = inp[1];
     v14[2] = inp[2];
     v14[3] = inp[3];
-    /* fuzzy.py:328 (GridBasis.evaluate) */
+    /* fuzzy.py:329 (GridBasis.evaluate) */
     fa_real psi_15[27];  /* 25 rules_81 */
     fa_real psi_16[27];  /* 25 rules_81 */
     fa_real psi_17[27];  /* 25 rules_81 */
     fa_robot_deadzone_rules_81(v14, params->controller_approximators_1_basis_hi,
             params->controller_approximators_1_basis_lo, params->derived.c0, psi_15, psi_16, psi_17);
-    /* controllers/approximator.py:116 (BasisValue.dot) */
+    /* controllers/approximator.py:121 (BasisValue.dot) */
     fa_real v23 = FA_C(0.0);  /* 31 reduce_sum */
     for (int i0 = 0; i0 < 27; ++i0) {
         v23 = v23 + (((state->theta_1_chunks_0[i0] * psi_15[i0]) + (state->theta_1_chunks_1[i0] * psi_16[i0])) +
@@ -406,14 +406,14 @@ static void fa_robot_deadzone_law(const fa_robot_deadzone_params *params, const 
     fa_real b_27 = (b_25 + b_26);  /* 41 add */
     /* controllers/laws.py:43 (sequential_control) */
     fa_real v_28 = (gain_11 * b_27);  /* 44 mul */
-    /* controllers/approximator.py:67 (FuzzyApproximator._inputs) */
+    /* controllers/approximator.py:71 (FuzzyApproximator._inputs) */
     fa_real v29[5];  /* 53 stack */
     v29[0] = inp[0];
     v29[1] = inp[1];
     v29[2] = inp[2];
     v29[3] = inp[3];
     v29[4] = v_28;
-    /* fuzzy.py:328 (GridBasis.evaluate) */
+    /* fuzzy.py:329 (GridBasis.evaluate) */
     fa_real psi_30[27];  /* 54 rules_243 */
     fa_real psi_31[27];  /* 54 rules_243 */
     fa_real psi_32[27];  /* 54 rules_243 */
@@ -426,7 +426,7 @@ static void fa_robot_deadzone_law(const fa_robot_deadzone_params *params, const 
     fa_robot_deadzone_rules_243(v29, params->controller_approximators_0_basis_hi,
             params->controller_approximators_0_basis_lo, params->derived.c3, psi_30, psi_31, psi_32, psi_33, psi_34,
             psi_35, psi_36, psi_37, psi_38);
-    /* controllers/approximator.py:116 (BasisValue.dot) */
+    /* controllers/approximator.py:121 (BasisValue.dot) */
     fa_real v56 = FA_C(0.0);  /* 72 reduce_sum */
     for (int i0 = 0; i0 < 27; ++i0) {
         v56 = v56 + (((((((((state->theta_0_chunks_0[i0] * psi_30[i0]) + (state->theta_0_chunks_1[i0] * psi_31[i0])) +
@@ -458,7 +458,7 @@ static void fa_robot_deadzone_law(const fa_robot_deadzone_params *params, const 
     for (int i0 = 0; i0 < 2; ++i0) {
         on_68[i0] = ((fa_real)((uint8_t)(on_65[i0] > params->controller_modifications_deadzone[i0])));
     }
-    /* controllers/base.py:193 (ControllerMixin._theta_laws.<locals>.<genexpr>) */
+    /* controllers/base.py:194 (ControllerMixin._theta_laws.<locals>.<genexpr>) */
     fa_real v69 = FA_M(fabs)(v5[0]);  /* 93 abs */
     fa_real v70 = (params->derived.c4 * v69);  /* 94 mul */
     fa_real v71 = (params->controller_gamma1[0] * v5[0]);  /* 97 mul */
@@ -474,87 +474,87 @@ static void fa_robot_deadzone_law(const fa_robot_deadzone_params *params, const 
     fa_real v133 = (params->controller_modifications_zeta_gain * v132);  /* 172 mul */
     fa_real v134 = (params->controller_modifications_leak_zeta * state->zeta);  /* 173 mul */
     fa_real v135 = (v133 - v134);  /* 174 sub */
-    /* controllers/update.py:119 (SampledLaw.advance.<locals>.<lambda>) */
-    /* new_138: written into next->k0 */
-    /* with controllers/base.py:186 (ControllerMixin.sequential) */
+    /* controllers/update.py:60 (_euler.<locals>.one.<locals>.<lambda>) */
+    /* v138: written into next->k0 */
+    /* with controllers/base.py:187 (ControllerMixin.sequential) */
     for (int i0 = 0; i0 < 2; ++i0) {
         next->k0[i0] = (state->k0[i0] + (params->dt * (((on_68[i0] * params->controller_gamma0[i0]) * on_65[i0]) -
                 (params->controller_modifications_leak_k0[i0] * state->k0[i0]))));
     }
-    /* new_141: written into next->theta_0_chunks_0 */
-    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* v141: written into next->theta_0_chunks_0 */
+    /* with controllers/approximator.py:130 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next->theta_0_chunks_0[i0] = (state->theta_0_chunks_0[i0] + (params->dt * (on_68[0] * ((v70 *
                 state->theta_0_chunks_0[i0]) + (v71 * psi_30[i0])))));
     }
-    /* new_144: written into next->theta_0_chunks_1 */
-    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* v144: written into next->theta_0_chunks_1 */
+    /* with controllers/approximator.py:130 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next->theta_0_chunks_1[i0] = (state->theta_0_chunks_1[i0] + (params->dt * (on_68[0] * ((v70 *
                 state->theta_0_chunks_1[i0]) + (v71 * psi_31[i0])))));
     }
-    /* new_147: written into next->theta_0_chunks_2 */
-    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* v147: written into next->theta_0_chunks_2 */
+    /* with controllers/approximator.py:130 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next->theta_0_chunks_2[i0] = (state->theta_0_chunks_2[i0] + (params->dt * (on_68[0] * ((v70 *
                 state->theta_0_chunks_2[i0]) + (v71 * psi_32[i0])))));
     }
-    /* new_150: written into next->theta_0_chunks_3 */
-    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* v150: written into next->theta_0_chunks_3 */
+    /* with controllers/approximator.py:130 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next->theta_0_chunks_3[i0] = (state->theta_0_chunks_3[i0] + (params->dt * (on_68[0] * ((v70 *
                 state->theta_0_chunks_3[i0]) + (v71 * psi_33[i0])))));
     }
-    /* new_153: written into next->theta_0_chunks_4 */
-    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* v153: written into next->theta_0_chunks_4 */
+    /* with controllers/approximator.py:130 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next->theta_0_chunks_4[i0] = (state->theta_0_chunks_4[i0] + (params->dt * (on_68[0] * ((v70 *
                 state->theta_0_chunks_4[i0]) + (v71 * psi_34[i0])))));
     }
-    /* new_156: written into next->theta_0_chunks_5 */
-    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* v156: written into next->theta_0_chunks_5 */
+    /* with controllers/approximator.py:130 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next->theta_0_chunks_5[i0] = (state->theta_0_chunks_5[i0] + (params->dt * (on_68[0] * ((v70 *
                 state->theta_0_chunks_5[i0]) + (v71 * psi_35[i0])))));
     }
-    /* new_159: written into next->theta_0_chunks_6 */
-    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* v159: written into next->theta_0_chunks_6 */
+    /* with controllers/approximator.py:130 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next->theta_0_chunks_6[i0] = (state->theta_0_chunks_6[i0] + (params->dt * (on_68[0] * ((v70 *
                 state->theta_0_chunks_6[i0]) + (v71 * psi_36[i0])))));
     }
-    /* new_162: written into next->theta_0_chunks_7 */
-    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* v162: written into next->theta_0_chunks_7 */
+    /* with controllers/approximator.py:130 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next->theta_0_chunks_7[i0] = (state->theta_0_chunks_7[i0] + (params->dt * (on_68[0] * ((v70 *
                 state->theta_0_chunks_7[i0]) + (v71 * psi_37[i0])))));
     }
-    /* new_165: written into next->theta_0_chunks_8 */
-    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* v165: written into next->theta_0_chunks_8 */
+    /* with controllers/approximator.py:130 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next->theta_0_chunks_8[i0] = (state->theta_0_chunks_8[i0] + (params->dt * (on_68[0] * ((v70 *
                 state->theta_0_chunks_8[i0]) + (v71 * psi_38[i0])))));
     }
-    /* new_168: written into next->theta_1_chunks_0 */
-    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* v168: written into next->theta_1_chunks_0 */
+    /* with controllers/approximator.py:130 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next->theta_1_chunks_0[i0] = (state->theta_1_chunks_0[i0] + (params->dt * (on_68[1] * ((v109 *
                 state->theta_1_chunks_0[i0]) + (v110 * psi_15[i0])))));
     }
-    /* new_171: written into next->theta_1_chunks_1 */
-    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* v171: written into next->theta_1_chunks_1 */
+    /* with controllers/approximator.py:130 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next->theta_1_chunks_1[i0] = (state->theta_1_chunks_1[i0] + (params->dt * (on_68[1] * ((v109 *
                 state->theta_1_chunks_1[i0]) + (v110 * psi_16[i0])))));
     }
-    /* new_174: written into next->theta_1_chunks_2 */
-    /* with controllers/approximator.py:121 (BasisValue.law.<locals>.<genexpr>) */
+    /* v174: written into next->theta_1_chunks_2 */
+    /* with controllers/approximator.py:130 (BasisValue.law.<locals>.<genexpr>) */
     for (int i0 = 0; i0 < 27; ++i0) {
         next->theta_1_chunks_2[i0] = (state->theta_1_chunks_2[i0] + (params->dt * (on_68[1] * ((v109 *
                 state->theta_1_chunks_2[i0]) + (v110 * psi_17[i0])))));
     }
-    fa_real new_175 = (params->dt * v135);  /* 201 mul */
-    fa_real new_176 = (state->zeta + new_175);  /* 202 add */
+    fa_real v175 = (params->dt * v135);  /* 201 mul */
+    fa_real v176 = (state->zeta + v175);  /* 202 add */
     /* simulation/divergence.py:92 (_within) */
     uint8_t v177 = (isfinite(state->zeta) != 0);  /* 204 is_finite */
     fa_real v178 = FA_M(fabs)(state->zeta);  /* 205 abs */
@@ -681,7 +681,7 @@ static void fa_robot_deadzone_law(const fa_robot_deadzone_params *params, const 
     for (int i0 = 0; i0 < 27; ++i0) {
         v232 = (v232 & ((uint8_t)(isfinite(next->theta_1_chunks_2[i0]) != 0)));
     }
-    uint8_t v246 = (isfinite(new_176) != 0);  /* 260 reduce_and (of is_finite of the concatenation, part by part) */
+    uint8_t v246 = (isfinite(v176) != 0);  /* 260 reduce_and (of is_finite of the concatenation, part by part) */
     v232 = (v232 & v246);
     /* simulation/divergence.py:157 (first_of.<locals>.<genexpr>) */
     int64_t v247 = (v232 ? 0 : 4);  /* 261.0 select_n */
@@ -719,7 +719,7 @@ static void fa_robot_deadzone_law(const fa_robot_deadzone_params *params, const 
         out[i0 + 2] = flat_262[i0];
     }
     /* the results */
-    next->zeta = new_176;
+    next->zeta = v176;
 }
 
 /* The desired state xd(t): the reference and its derivatives (fuzzadapt.reference.desired_at), in double. */

@@ -34,4 +34,16 @@ flexible-joint:
 	uptime
 	$(DESIGN) flexible-joint.toml --out $(OUT)/flexible-joint
 
-.PHONY: docs robot pendulums arm-belt flexible-joint
+# issue 34's quadrotor attitude (three torques, limits 0.5 / 0.5 / 0.2 N m, IMU noise) on the C
+# engine: from the default preset (robust-1khz: nothing passes, the preset sits at the torque
+# limits) and from the gentle law's preset (smooth-1khz: every sign pattern of D, 9-minute budget).
+# Not part of `docs`: docs/design.md quotes their design.md files (outputs/quadrotor*/).
+quadrotor:
+	uptime
+	$(FUZZADAPT) design --dt 1e-3 --budget 6m --engine c --workers 2 --force quadrotor.toml --out $(OUT)/quadrotor
+
+quadrotor-smooth:
+	uptime
+	$(FUZZADAPT) design --dt 1e-3 --budget 9m --engine c --workers 2 --force quadrotor-smooth.toml --out $(OUT)/quadrotor-smooth
+
+.PHONY: docs robot pendulums arm-belt arm-belt-channels flexible-joint quadrotor quadrotor-smooth

@@ -21,7 +21,7 @@ import dataclasses
 from . import _jax  # noqa: F401  (float64)
 import jax
 
-__all__ = ["pytree_dataclass", "field", "static"]
+__all__ = ["pytree_dataclass", "field", "static", "evolve"]
 
 
 def field(*, converter=None, static=False, **kwargs):
@@ -81,3 +81,15 @@ def pytree_dataclass(cls):
 
     jax.tree_util.register_pytree_with_keys(cls, flatten_with_keys, unflatten, flatten)
     return cls
+
+
+def evolve(obj, **changes):
+    """A copy of the pytree dataclass ``obj`` with ``changes`` to its fields, made as unflattening
+    makes one: without converters or checks, so it works on the tracers JAX puts in the leaves."""
+    copy = object.__new__(type(obj))
+    copy.__dict__.update(obj.__dict__)
+    for name, value in changes.items():
+        if name not in {f.name for f in dataclasses.fields(obj)}:
+            raise TypeError(f"{type(obj).__name__} has no field {name!r}")
+        object.__setattr__(copy, name, value)
+    return copy

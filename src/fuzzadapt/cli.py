@@ -286,8 +286,11 @@ def tune(spec, out, trials, method, workers, batch, dask, storage, quick, force,
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the draws and of CMA-ES.")
 @click.option("--quick", is_flag=True, help="A few short runs and one generation: a first look (and the tests).")
 @click.option("--force", is_flag=True, help="Replace an earlier designed.toml / design.md in --out.")
+@click.option("--engine", type=click.Choice(["jax", "c"]), default="jax", show_default=True,
+              help="The simulation engine of every run: JAX, or the closed loop compiled to C (needs a C compiler; "
+                   "the budget is planned on it).")
 @_bad_input
-def design(plant, dt, budget, out, docs, compare, directions, workers, batch, seed, quick, force):
+def design(plant, dt, budget, out, docs, compare, directions, workers, batch, seed, quick, force, engine):
     """Design controller 1 for PLANT (a scenario file; [controller] may be left out): check, ranges,
     preset, CMA-ES tuning within the budget, validation on held-out draws (docs/design.md). Exit 1
     when the plant fails the check or no candidate passes validation."""
@@ -295,7 +298,7 @@ def design(plant, dt, budget, out, docs, compare, directions, workers, batch, se
 
     _exit(design_command(plant, dt=dt, budget=budget, out=out, docs=docs, workers=workers, batch=batch,
                          compare=compare, directions=directions, force=force, quick=quick, seed=seed,
-                         echo=click.echo))
+                         echo=click.echo, engine=engine))
 
 
 @cli.command()
@@ -309,15 +312,17 @@ def design(plant, dt, budget, out, docs, compare, directions, workers, batch, se
 @click.option("--force", is_flag=True, help="Replace a comparison of another spec in --out.")
 @click.option("--docs", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Also rewrite the comparison's generated tables in this Markdown file (docs/compare.md).")
+@click.option("--engine", type=click.Choice(["jax", "c"]), default="jax", show_default=True,
+              help="The simulation engine of every run: JAX, or the closed loop compiled to C (needs a C compiler).")
 @_bad_input
-def compare(spec, out, workers, batch, dask, quick, force, docs):
+def compare(spec, out, workers, batch, dask, quick, force, docs, engine):
     """Compare the controllers of SPEC (a file or a shipped spec) on the same held-out conditions,
     each first tuned with the same budget when the spec has a [tune] table: compare.md, a figure of
     the distributions, the Parquet table. Re-running the same command computes only what is missing."""
     from .compare.command import compare_command
 
     compare_command(spec, out, workers=workers, batch=batch, dask=dask, quick=quick, force=force, docs=docs,
-                    echo=click.echo)
+                    echo=click.echo, engine=engine)
 
 
 # --- outputs a paper takes as they are: tables and citations ----------------------------------------
@@ -398,9 +403,14 @@ def use_jax_cache(environ=os.environ):
     32): ``$JAX_COMPILATION_CACHE_DIR`` where set, else ``~/.cache/fuzzadapt/jax``, so that a second
     ``fuzzadapt run`` of a structure loads its loop instead of compiling it; off with
     ``FUZZADAPT_JAX_CACHE=0``. Set in the environment before JAX is imported (every command imports
-    it lazily), which is where JAX and the workers read it."""
+    it lazily), which is where JAX and the workers read it. Every compilation is kept
+    (``JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0``; JAX's default keeps only those over 1 s):
+    the ~75 small programs of eager JAX around a run (its first state, its metrics) each compile in
+    about 20 ms, 1.5 s a command, which a second run then loads in 0.2 s (measured on
+    ``run robot-deadzone-robust --engine c``)."""
     if environ.get("FUZZADAPT_JAX_CACHE", "1") == "0":
         return None
+    environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0")
     return environ.setdefault("JAX_COMPILATION_CACHE_DIR", str(Path.home() / ".cache" / "fuzzadapt" / "jax"))
 
 

@@ -319,8 +319,9 @@ class GridBasis:
 
     def evaluate(self, z, limit=RULE_CHUNK):
         """``(pieces, firing)`` at ``z``: ``pieces`` psi in the chunks of :meth:`chunking`
-        (:meth:`strengths_by_chunk`); for a vector held whole (one chunk) ``pieces`` is ``(psi,)``
-        and ``firing`` :meth:`firing`'s ``(indices, weights)``, else None.
+        (:meth:`strengths_by_chunk`) and ``firing`` None; for a vector held whole (one chunk)
+        ``pieces`` is ``()`` and ``firing`` :meth:`firing`'s ``(indices, weights)``: the 2^k rules
+        that fire, all a law of a whole vector needs (:class:`~fuzzadapt.controllers.approximator.RuleRate`).
 
         Computed in one ``jax.jit`` call named ``rules_<size>`` (:data:`RULES_PREFIX`), which XLA
         inlines (the values are those of the same expressions without it) and the C export writes
@@ -335,7 +336,7 @@ def _rule_system(size):
     ``rules_<size>`` (its call's ``name`` in a jaxpr); the basis' ``sets`` and ``limit`` are static."""
     def evaluation(basis, z, limit):
         if basis.chunking(limit)[1] == 1:
-            return (basis(z),), basis.firing(z)
+            return (), basis.firing(z)
         return basis.strengths_by_chunk(z, limit), None
 
     evaluation.__name__ = evaluation.__qualname__ = f"{RULES_PREFIX}{size}"

@@ -29,7 +29,8 @@ from ..errors import ConfigError
 from .runs import evaluate, evaluate_batch, prepare
 from .spec_model import check_horizon_workers
 
-__all__ = ["Inline", "Processes", "Batched", "Dask", "make_engine", "compilation_cache_dir", "evaluate_c"]
+__all__ = ["Inline", "Processes", "Batched", "Dask", "make_engine", "check_compute", "compilation_cache_dir",
+           "evaluate_c"]
 
 
 def compilation_cache_dir():
@@ -53,6 +54,7 @@ def _worker_init(cache_dir):
 
     if cache_dir is not None:
         jax.config.update("jax_compilation_cache_dir", cache_dir)
+        jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)  # the small programs too (cli.use_jax_cache)
 
 
 def evaluate_c(settings, values):
@@ -204,6 +206,19 @@ class Dask:
             self.cluster.close()
 
 
+def check_compute(compute, batch=None):
+    """``compute`` (``--engine``) checked with ``batch``: ``"c"`` needs a C compiler and no ``--batch``
+    (a :class:`ConfigError` naming what to do); nothing is started."""
+    if compute == "jax":
+        return
+    from ..export.engine import check_engine
+
+    check_engine(compute)
+    if batch is not None:
+        raise ConfigError("--batch vmaps runs with JAX (CPU or GPU); --engine c runs each in compiled C: "
+                          "drop --batch, or use --workers / --dask to run the C engine in parallel")
+
+
 def make_engine(workers=None, batch=None, dask=None, compute="jax"):
     """The engine the options ask for (at most one of ``batch`` and ``dask``; ``workers`` sizes
     the processes or a local Dask cluster). Default: one process per core. ``compute``: what
@@ -212,13 +227,7 @@ def make_engine(workers=None, batch=None, dask=None, compute="jax"):
     if batch is not None and dask is not None:
         raise ConfigError("--batch and --dask are alternatives: give one")
     check_horizon_workers(None, workers, "--{}")
-    if compute != "jax":
-        from ..export.engine import check_engine
-
-        check_engine(compute)
-        if batch is not None:
-            raise ConfigError("--batch vmaps runs with JAX (CPU or GPU); --engine c runs each in compiled C: "
-                              "drop --batch, or use --workers / --dask to run the C engine in parallel")
+    check_compute(compute, batch)
     if batch is not None:
         if batch < 1:
             raise ConfigError(f"--batch must be >= 1, got {batch}")

@@ -99,7 +99,8 @@ class _Folder:
         return {"digest": self.spec.digest(), "source": self.spec.source, "quick": self.quick, "spec": self.spec.data}
 
 
-def run(spec, out=None, *, workers=None, batch=None, dask=None, force=False, quick=False, progress=True):
+def run(spec, out=None, *, workers=None, batch=None, dask=None, force=False, quick=False, progress=True,
+        compute="jax"):
     """Run (or resume) the comparison ``spec`` (a file, a shipped name or a dict); returns a
     :class:`CompareResult`.
 
@@ -107,7 +108,9 @@ def run(spec, out=None, *, workers=None, batch=None, dask=None, force=False, qui
     ``out``: the trials in ``OUT/tune.db``, the held-out runs in ``OUT/sweep.parquet``; a folder
     holding another comparison (or another campaign) is refused unless ``force``. ``workers``,
     ``batch``, ``dask`` choose the engine as for :func:`fuzzadapt.campaign.run`; the tunings share
-    one engine, the held-out campaign runs on another of the same kind.
+    one engine, the held-out campaign runs on another of the same kind. ``compute``: ``"jax"``
+    (default) or ``"c"``, every run, tuning and held-out, on the compiled C engine
+    (``fuzzadapt compare --engine c``).
     """
     from ..campaign import case_settings, plan, run as run_campaign
     from ..campaign.engines import make_engine
@@ -125,7 +128,7 @@ def run(spec, out=None, *, workers=None, batch=None, dask=None, force=False, qui
 
         hold(out)  # one writer of the folder, before compare.json or tune.db are touched
         folder.check()
-    engine = make_engine(workers, batch, dask)
+    engine = make_engine(workers, batch, dask, compute)
     clock = time.perf_counter()
     try:
         if folder is not None:
@@ -139,7 +142,8 @@ def run(spec, out=None, *, workers=None, batch=None, dask=None, force=False, qui
     tuning_wall = time.perf_counter() - clock
     tuned = {name: tuple(t.best.items()) for name, t in tunings.items() if t.best is not None}
     campaign = held_out_campaign(spec, tuned, quick)
-    frame = run_campaign(campaign, out, workers=workers, batch=batch, dask=dask, force=True, progress=progress)
+    frame = run_campaign(campaign, out, workers=workers, batch=batch, dask=dask, force=True, progress=progress,
+                         compute=compute)
     settings = case_settings(campaign)
     frame, twins = _share_twins(frame, campaign, settings)
     frame = with_directions(frame, settings)

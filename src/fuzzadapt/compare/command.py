@@ -20,10 +20,11 @@ def check_docs(docs, regions, quick):
 
 
 def compare_command(spec, out, *, workers=None, batch=None, dask=None, quick=False, force=False, docs=None,
-                    echo=print):
+                    echo=print, engine="jax"):
     """Run (or resume) the comparison ``spec`` into the folder ``out``, write its outputs and
     manifest and, with ``docs``, rewrite that file's generated tables; ``echo`` says what was
     done. Returns the :class:`~fuzzadapt.compare.CompareResult`."""
+    from ..campaign.engines import check_compute
     from ..campaign.spec_model import check_horizon_workers
     from ..outputs.provenance import now, write_folder_manifest
     from ..outputs.regions import fill_regions
@@ -37,10 +38,11 @@ def compare_command(spec, out, *, workers=None, batch=None, dask=None, quick=Fal
         raise ConfigError("--batch and --dask are alternatives: give one")
     if Path(out).exists() and not Path(out).is_dir():
         raise ConfigError(f"--out: `{out}` is not a folder")
+    check_compute(engine, batch)  # a compiler for --engine c, and not with --batch
     compare = load_compare_spec(spec)
     check_docs(docs, region_names(compare), quick)
     started = now()
-    result = run(compare, out, workers=workers, batch=batch, dask=dask, force=force, quick=quick)
+    result = run(compare, out, workers=workers, batch=batch, dask=dask, force=force, quick=quick, compute=engine)
     files = write_outputs(result, out)
     db = Path(out) / "tune.db"
     seeds = {"random.seed": result.campaign.seed} if result.campaign.random else {}

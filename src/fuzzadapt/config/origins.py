@@ -152,8 +152,11 @@ def show_text(source, overrides=()):
     for path, value in _leaves(data):
         out.append(f"{format_path(path)} = {_inline(value)}  # {found[path]}")
     given = {path for path, _ in _leaves(data)}
+    # a value the file writes as a table that the schema resolves to a number (a ranged param,
+    # `m2 = { value = 0.5, range = [0.3, 0.7] }` -> plant.params.m2 = 0.5) is given, not a default
+    tables = {path[:k] for path in given for k in range(1, len(path))}
     for path, value in _leaves(scenario.model_dump(by_alias=True, exclude_none=True)):
-        if path not in given and not any(path[:k] in given for k in range(1, len(path))):
+        if path not in given and path not in tables and not any(path[:k] in given for k in range(1, len(path))):
             out.append(f"{format_path(path)} = {_inline(value)}  # default of {_owner(scenario, path)}")
     return "\n".join(out)
 

@@ -43,6 +43,18 @@ sampled bounds (docs/design.md gives the comparison). Presets:
     ``robot-deadzone-robust-1khz``: as ``robust`` with width 0.2, lambda 8, gamma1 100 and
     dead-zone 0.05 at dt0 = 1e-3.
 
+``recommended-1khz``
+    ``robot-deadzone-recommended-1khz``: ``robust-1khz`` with lambda 16, adaptation dead-zone 0.03,
+    the robust gain bounded (k0_bound 8) and the direction searched by hysteresis switching per
+    channel (every sign pattern of D).
+``smooth-1khz``
+    ``robot-deadzone-smooth-1khz``, the law gentle on the actuator (issue 30, docs/compare.md): the
+    recommendation with lambda 12, a command filter of ``COMMAND_TAU_SAMPLES`` sample periods
+    (``modifications.command_tau``, 10 ms at 1 kHz), k0 decreasing inside a layer twice the
+    adaptation dead-zone (``k0_layer``), and, where the plant file gives ``[conditions] u_max``,
+    limit-aware adaptation at the command that reaches it through the actuator's decomposition
+    (21), ``v_limit = (u_max + d*) / b`` (the robot: (30 + 6) / 2 = 18); without u_max no limit.
+
 Explicit values override a preset: the file that names the preset (and every file or ``--set``
 above it) keeps its own controller keys; the keys of deeper ``base`` files are replaced by the
 preset's (:func:`strip_managed`, called by the ``base`` merge), so a file with ``base =
@@ -105,6 +117,7 @@ class Preset:
     capped: bool = True           # the per-sample caps on k1 and gamma1 (not the paper's laws as written)
     switching: dict | None = None  # a hysteresis-switching direction search (direction_search, switch_*)
     k0_bound_rate: float = math.inf  # k0_bound = k0_bound_rate / kappa, as k1 (inf: no projection)
+    gentle: bool = False  # the command filter, the k0 layer and limit-aware adaptation at the plant's u_max
 
 
 PRESETS = {
@@ -132,6 +145,20 @@ PRESETS = {
         switching={"direction_search": "hysteresis-channels", "switch_gain": 3.0, "switch_dwell": 0.002,
                    "switch_ratio": 2.0, "switch_reset": True}),
 }
+PRESETS["smooth-1khz"] = dataclasses.replace(
+    PRESETS["recommended-1khz"], name="smooth-1khz", lambda_rate=12.0, gentle=True,
+    description="robot-deadzone-smooth-1khz: the recommendation gentle on the actuator (lambda 12, a command "
+                "filter, a k0 layer, limit-aware at the plant's u_max)")
+
+#: rules in all past which a preset reduces the paper's structure, and the systems it reduces: those
+#: of more than REDUCED_ABOVE rules (:func:`_fuzzy_tables`; design.md warns past the same count)
+PRESET_RULES = 4096
+REDUCED_ABOVE = 729
+#: the gentle preset's command filter: tau = this many sample periods (10 ms at 1 kHz: 5 ms cut the
+#: chattering ~7x, 10 ms ~12x, 20 ms lost the reversed robot's tracking; docs/compare.md)
+COMMAND_TAU_SAMPLES = 10
+#: the gentle preset's k0 layer over the adaptation dead-zone (a layer must exceed it)
+K0_LAYER_RATIO = 2.0
 
 
 def preset_names():
@@ -148,7 +175,9 @@ class Scales:
     the size of S_i; ``v_scale``: the control the reference needs at rest, in v; ``sigma_min``,
     ``sigma_max``: the extreme singular values of G(x) over the state domain; ``b``: the actuator
     slopes of (21); ``kappa``: ``mean(b) sqrt(sigma_min sigma_max)``; ``noise_s``: the standard
-    deviation the sensor noise puts on S_i (with the preset's lambda); ``dt``: the sample period.
+    deviation the sensor noise puts on S_i (with the preset's lambda); ``dt``: the sample period;
+    ``v_limit``: where the file gives ``[conditions] u_max``, the command at which the actuator's
+    output reaches it through the decomposition (21), ``(u_max + d*) / b`` (else None).
     """
 
     p: int
@@ -165,6 +194,7 @@ class Scales:
     noise_std: tuple  # per state (0 where none)
     dt: float
     horizon: float
+    v_limit: tuple | None = None  # per input: the command v at which u reaches [conditions] u_max
 
     def domain(self, k):
         """The interval ``[lo, hi]`` of state entry ``k`` (0-based)."""
@@ -290,10 +320,14 @@ def plant_scales(data, label="scenario", *, dt=None, samples=2048, seed=0):
             for i, r in enumerate(rd):
                 noise[k] = std[i]
                 k += r
+    v_limit = None
+    if cond is not None and cond.u_max is not None:
+        limits = np.broadcast_to(np.asarray(cond.u_max, dtype=float), (p,))
+        v_limit = tuple(float((limits[i] + d_star[i]) / b[i]) for i in range(p))
     return Scales(p=p, relative_degrees=rd, centers=tuple(centers), halves=tuple(halves), omega=tuple(omega),
                   s_scale=tuple(s_scale), v_scale=v_scale, sigma_min=s_min, sigma_max=s_max,
                   b=tuple(float(x) for x in b), kappa=float(np.mean(b)) * math.sqrt(s_min * s_max),
-                  noise_std=tuple(float(x) for x in noise), dt=dt, horizon=horizon)
+                  noise_std=tuple(float(x) for x in noise), dt=dt, horizon=horizon, v_limit=v_limit)
 
 
 def _round(x):
@@ -303,7 +337,15 @@ def _round(x):
 
 def _fuzzy_tables(scales):
     """The paper's structure of the fuzzy systems (Example 1): theta_i^T psi_i over the whole state
-    and the controls v_(i+1), ..., v_p computed before v_i (eq. 32), 3 sets per input."""
+    and the controls v_(i+1), ..., v_p computed before v_i (eq. 32), 3 sets per input.
+
+    A structure that grows as 3^(n + p - 1) is reduced past :data:`PRESET_RULES` rules in all (a
+    quadrotor's attitude, n = 6 and p = 3: 6561 + 2187 + 729): each system of more than
+    :data:`REDUCED_ABOVE` rules keeps 3 sets on its own channel's states and 2 (the two shoulders:
+    a multilinear interpolation) on every other input (576 + 288 + 729 on the quadrotor). The
+    shipped two-output plants and the three-output arm-belt (3159) keep the paper's structure."""
+    from ..tracking import offsets
+
     n = sum(scales.relative_degrees)
     tables = []
     for i in range(scales.p):
@@ -311,6 +353,12 @@ def _fuzzy_tables(scales):
         intervals = [scales.domain(k) for k in range(n)]
         intervals += [[-V_FACTOR * scales.v_scale[j], V_FACTOR * scales.v_scale[j]] for j in range(i + 1, scales.p)]
         tables.append({"inputs": inputs, "intervals": [[_round(a), _round(b)] for a, b in intervals], "sets": 3})
+    if sum(3 ** len(t["inputs"]) for t in tables) > PRESET_RULES:
+        starts = offsets(scales.relative_degrees)
+        for i, table in enumerate(tables):
+            if 3 ** len(table["inputs"]) > REDUCED_ABOVE:
+                own = {f"x{k + 1}" for k in range(starts[i], starts[i] + scales.relative_degrees[i])}
+                table["sets"] = [3 if name in own else 2 for name in table["inputs"]]
     return tables
 
 
@@ -348,6 +396,11 @@ def resolve(name, scales):
             out["modifications"]["k0_bound"] = _round(pre.k0_bound_rate / kappa)
         if pre.switching is not None:
             out["modifications"] |= dict(pre.switching)
+        if pre.gentle:
+            out["modifications"] |= {"command_tau": [_round(COMMAND_TAU_SAMPLES * dt)] * p,
+                                     "k0_layer": [_round(K0_LAYER_RATIO * d) for d in deadzone]}
+            if scales.v_limit is not None:
+                out["modifications"] |= {"limit_aware": True, "limit": [_round(v) for v in scales.v_limit]}
     return out
 
 

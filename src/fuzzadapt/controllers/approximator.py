@@ -6,20 +6,24 @@ eq. 32). The paper's Example 1 uses ``z_1 = [x1, x2, x3, x4, v2]`` and ``z_2 = [
 
 Inside the loop the controllers hold the parameters theta_i of a system as a
 :class:`~fuzzadapt.fuzzy.RuleVector` (:meth:`FuzzyApproximator.parameters`) and evaluate psi in the
-same form (:meth:`FuzzyApproximator.evaluate`): in chunks along the rule grid, or, for a vector
-held whole, with ``theta^T psi`` summed over the 2^k firing rules only.
+same form (:meth:`FuzzyApproximator.evaluate`): in chunks along the rule grid (controllers 1 and
+the known-direction law: XLA's CPU backend runs small kernels faster, :data:`~fuzzadapt.fuzzy.RULE_CHUNK`),
+or, for a vector held whole (controller 2), from the 2^k firing rules only: ``theta^T psi`` summed
+over them and the law stepped over them (:class:`RuleRate`), no dense psi formed.
 """
 
 import re
 
 from .. import _jax  # noqa: F401  (float64)
 import jax.numpy as jnp
+import numpy as np
 
 from .._pytree import pytree_dataclass, static
 from ..errors import ConfigError
 from ..fuzzy import RULE_CHUNK, GridBasis, RuleVector
+from .update import SteppedRate
 
-__all__ = ["FuzzyApproximator", "BasisValue"]
+__all__ = ["FuzzyApproximator", "BasisValue", "RuleRate"]
 
 _NAME = re.compile(r"^(x|S|v)([1-9][0-9]*)$")
 
@@ -96,11 +100,12 @@ class BasisValue:
     not a pytree): ``pieces``, psi in the chunks of the parameters, and for a parameter vector held
     whole also ``firing``, the 2^k rules that fire (:meth:`GridBasis.firing`).
 
-    ``theta^T psi`` is summed over the firing rules only where the vector is held whole, chunk by
-    chunk otherwise; the laws use the pieces. (Measured on XLA's CPU backend: what a compiled
-    loop costs is its number of kernels more than their arithmetic; the sparse sum is one kernel
-    like the dense one, while writing a sparse psi into a dense vector for the laws would add two,
-    so the laws take the dense psi, which XLA fuses into their update.)
+    Where the vector is held whole, ``theta^T psi`` is summed over the firing rules and the law is a
+    :class:`RuleRate` over them; chunk by chunk otherwise, with the dense pieces. (Measured: on
+    delay-deadzone, whose vectors are whole, the firing-rule law takes the C engine from 4.0 to
+    1.9 µs a sample; on controller 1 in C, whole vectors and the firing-rule law gave no gain
+    over the chunks, 0.75 against 0.75 µs on robot-deadzone, because the decay term
+    ``-sigma gamma |S| theta`` of (40) still moves every entry each sample: see docs/export.md.)
     """
 
     def __init__(self, basis, pieces, firing=None):
@@ -116,7 +121,56 @@ class BasisValue:
         return jnp.sum(acc)
 
     def law(self, theta, decay, gain, active):
-        """``active * (decay * theta + gain * psi)`` chunk by chunk: the form of (40), (50), (65) and
-        (66) with the scalars ``decay`` (e.g. ``-sigma_i gamma_1i |S_i|``) and ``gain``."""
+        """``active * (decay * theta + gain * psi)``: the form of (40), (50), (65) and (66) with the
+        scalars ``decay`` (e.g. ``-sigma_i gamma_1i |S_i|``) and ``gain``. Chunk by chunk (a
+        RuleVector); for a vector held whole, a :class:`RuleRate` over the firing rules."""
+        if self.firing is not None:
+            indices, weights = self.firing
+            return RuleRate(theta.chunks[0], decay, gain, active, indices, weights)
         return RuleVector(tuple(active * (decay * chunk + gain * piece)
                                 for chunk, piece in zip(theta.chunks, self.pieces)))
+
+
+@pytree_dataclass
+class RuleRate(SteppedRate):
+    """The rate ``active (decay theta + gain psi)`` of a parameter vector held whole (:meth:`BasisValue.law`),
+    held as its scalars and psi's firing rules (``indices``, ``weights``: :meth:`GridBasis.firing`):
+    every other rule's psi is exactly 0.
+
+    Its Euler step (:meth:`step`) costs one scaling of the vector and 2^k entries, not a dense psi:
+    every entry takes ``start + length (active (decay theta))``, and the firing ones are then
+    recomputed as ``start_j + length (active (decay theta_j + gain w_j))``. That is the dense step's
+    expression entry by entry (a non-firing entry's ``gain * 0`` adds an exact zero): evaluated
+    op by op the two steps are equal bit for bit (up to the sign of a zero); compiled, XLA may fuse
+    them differently (measured on delay-deadzone over 1 s: states within 1e-15 of the dense law's)."""
+
+    theta: jnp.ndarray
+    decay: jnp.ndarray
+    gain: jnp.ndarray
+    active: jnp.ndarray
+    indices: jnp.ndarray
+    weights: jnp.ndarray
+
+    def vector(self):
+        """The rate as the dense vector it stands for, ``active (decay theta + gain psi)`` (a JAX
+        array; traceable). A RuleRate reads as it, as a RuleVector reads as its vector:
+        ``np.asarray(rate)``, ``shape``."""
+        psi = jnp.zeros_like(self.theta).at[self.indices].set(self.weights)
+        return self.active * (self.decay * self.theta + self.gain * psi)
+
+    def __array__(self, dtype=None, copy=None):
+        out = np.asarray(self.vector())
+        return out if dtype is None else out.astype(dtype)
+
+    @property
+    def shape(self):
+        return np.shape(self.theta)
+
+    def step(self, start, length):
+        """``start + length * rate`` (a RuleVector of one chunk, as ``start``)."""
+        s = start.chunks[0] if isinstance(start, RuleVector) else start
+        j, th = self.indices, self.theta
+        get = dict(unique_indices=True, indices_are_sorted=True, mode="promise_in_bounds")
+        firing = s.at[j].get(**get) + length * (self.active * (self.decay * th.at[j].get(**get) + self.gain * self.weights))
+        moved = s + length * (self.active * (self.decay * th))
+        return RuleVector((moved.at[j].set(firing, **get),))

@@ -19,7 +19,7 @@ from ..fuzzy import RULE_CHUNK, RuleVector
 from ..nussbaum import nussbaum
 from ..tracking import Structure, filtered_error
 from .laws import check_approximators, sequential_control
-from .update import SampledLaw, Update
+from .update import SampledLaw, SteppedRate, Update
 
 __all__ = ["ControllerMixin", "SearchedDirection", "Law", "gain", "vector_norm", "relative_degrees_field",
            "modifications_field", "nussbaum_field", "zeta0_field"]
@@ -121,7 +121,8 @@ class ControllerMixin(SampledLaw, Structure):
         state = dict(state)
         for key, (_, systems) in self._rule_systems().items():
             if key in state:
-                state[key] = tuple(a.parameters(th, self.rule_chunk) for a, th in zip(systems, state[key]))
+                state[key] = tuple(th if isinstance(th, SteppedRate) else a.parameters(th, self.rule_chunk)
+                                   for a, th in zip(systems, state[key]))
         return state
 
     def __check_init__(self):

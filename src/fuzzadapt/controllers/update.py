@@ -16,6 +16,11 @@ shipped controller inherits from :class:`SampledLaw`. Each entry of the state is
   value the step starts from (computed torque's clock ``h``: 0 at the sample, rate 1, so ``dt``
   at the next one);
 
+A rate may also take its step itself (:class:`SteppedRate`): the rate of a parameter vector held
+whole, ``active (decay theta + gain psi)`` with only the firing rules' psi non-zero
+(:class:`~.approximator.RuleRate`), steps every entry by its decay and recomputes the firing ones,
+so the loop never forms the dense psi.
+
 then the law's projections (:meth:`SampledLaw.project`: theta_bound, k0_bound, zeta_limit), then
 the *restarts*: a factor per entry, 1 to keep it and 0 to restart it from zero, for a decision
 taken at the sample (a switch of the hysteresis search restarts its dwell clock and, with
@@ -24,24 +29,52 @@ p factors restarts a tuple of p parameter vectors one by one (a per-channel sear
 the channels it switches: issue 29).
 """
 
+import abc
+
 from .. import _jax  # noqa: F401  (float64)
 import jax
 import jax.numpy as jnp
 
 from .._pytree import field, pytree_dataclass
+from ..fuzzy import RuleVector
 
-__all__ = ["Update", "SampledLaw"]
+__all__ = ["Update", "SampledLaw", "SteppedRate"]
 
 
 def _table():
     return field(default_factory=dict)
 
 
+class SteppedRate(abc.ABC):
+    """A rate that takes its own forward Euler step, for an entry (a leaf or a
+    :class:`~fuzzadapt.fuzzy.RuleVector`) whose rate is held in a form of its own
+    (:class:`~.approximator.RuleRate`). :meth:`SampledLaw.advance` calls :meth:`step`."""
+
+    @abc.abstractmethod
+    def step(self, start, length):
+        """``start + length * rate``, shaped as ``start``."""
+
+    @abc.abstractmethod
+    def vector(self):
+        """The rate as the array it stands for (shaped as its entry's vector)."""
+
+
+def _euler(start, rate, length):
+    """``start + length * rate`` entry by entry; a :class:`SteppedRate` steps itself."""
+    def one(a, d):
+        if isinstance(d, SteppedRate):
+            return d.step(a, length)
+        return jax.tree_util.tree_map(lambda x, y: x + length * y, a, d)
+
+    return jax.tree_util.tree_map(one, start, rate, is_leaf=lambda node: isinstance(node, RuleVector))
+
+
 @pytree_dataclass
 class Update:
     """How a controller's state moves over one sample period (module docstring): dicts keyed by
-    the state's entries, each value shaped like its entry (a pytree of the same structure), a lag
-    and a restart shaped like its entry's leaves or broadcast to them.
+    the state's entries, each value shaped like its entry (a pytree of the same structure; a rate
+    may be a :class:`SteppedRate` in place of a vector it stands for), a lag and a restart shaped
+    like its entry's leaves or broadcast to them.
 
     - ``rates``: the entry's time derivative (forward Euler, or with ``lags`` the lag's exact step);
     - ``exact``: the entry's new value, or, for an entry that also has a rate, its value at the
@@ -116,7 +149,7 @@ class SampledLaw:
                 length = -jnp.expm1(-dt / tau) * tau
             else:
                 length = dt
-            new[key] = jax.tree_util.tree_map(lambda a, d: a + length * d, start, rates[key])
+            new[key] = _euler(start, rates[key], length)
         new = self.project(new)
         for key, factor in update.restarts.items():
             new[key] = jax.tree_util.tree_map(lambda f, part: jax.tree_util.tree_map(lambda a: f * a, part),

@@ -15,7 +15,7 @@ QUICK = dict(train_runs=2, train_horizon=3.0, validate_runs=2, validate_horizon=
 
 
 def design_command(plant, *, dt, budget, out, docs=None, workers=2, batch=None, compare=(), directions=(),
-                   force=False, quick=False, seed=0, echo=print):
+                   force=False, quick=False, seed=0, echo=print, engine="jax"):
     """Run the design and write its outputs; returns the exit code (0, or 1 when the plant fails the
     check or no candidate passes validation; bad input raises :class:`ConfigError`)."""
     import dataclasses
@@ -40,7 +40,7 @@ def design_command(plant, *, dt, budget, out, docs=None, workers=2, batch=None, 
     started = now()
     try:
         result = design(plant, dt=dt, budget=budget, settings=settings, workers=workers, batch=batch, compare=compare,
-                        directions=directions)
+                        directions=directions, compute=engine)
     except DesignRejected as exc:
         echo(str(exc))
         return 1

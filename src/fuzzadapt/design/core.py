@@ -12,13 +12,16 @@ import numpy as np
 from ..errors import ConfigError
 from .inputs import (DEFAULT_BUDGET_S, DEFAULT_DT, check_dt, design_directions, parse_budget, parse_directions,
                      preset_for_dt, read_plant_file)
+from ..config.presets import PRESET_RULES
 from .plan import VALIDATION_MARGIN, Plan, refusal
 from .search import (POPULATION, TUNED, check_budget, cost_of, draw_conditions, run_search, summarise_rows,
                      tuned_params)
 
 __all__ = ["design", "Design", "DesignRejected", "NoCandidatePasses", "Settings", "structure_facts", "RULES_WARNING"]
 
-RULES_WARNING = 4096  # rules in all: past this, design.md warns (every sample evaluates every rule)
+#: rules in all past which design.md warns (every sample evaluates every rule): the size past which
+#: a preset reduces the paper's structure (:data:`~fuzzadapt.config.presets.PRESET_RULES`)
+RULES_WARNING = PRESET_RULES
 
 
 class DesignRejected(ValueError):
@@ -116,18 +119,23 @@ def _check(start, label, dt, t_final):
     return results
 
 
-def _ranges(start, label, directions, dt, seconds, halves, clock=time.perf_counter):
+def _ranges(start, label, directions, dt, seconds, halves, clock=time.perf_counter, compute="jax"):
     """Run the start (the preset) for ``seconds`` from the file's x0 in each direction and widen each
     fuzzy interval to hold what the runs that track visited after 1 s (10 % margin): bounded, with
     the error of each state after 1 s within its domain's half-width, twice ``halves`` (the plant's
     half-ranges, :func:`~fuzzadapt.config.presets.plant_scales`). Returns ``(tables,
     facts)``; the facts hold the measured ``per_sample_s`` (the first run again, compiled) and
-    ``compile_s`` (its first run's wall less that) that :class:`~.plan.Plan` plans the budget with."""
+    ``compile_s`` (its first run's wall less that) that :class:`~.plan.Plan` plans the budget with,
+    on the engine the design runs on (``compute``: ``"jax"`` or ``"c"``, the C engine's
+    :func:`~fuzzadapt.export.engine.simulate_c`, its build counted as the compilation)."""
     from ..config import build, parse_scenario
     from ..config.paths import set_path
     from ..config.scenario import schema_allows
     from ..controllers.approximator import parse_input
     from ..simulation import simulate
+
+    if compute == "c":
+        from ..export.engine import simulate_c as simulate
 
     xs, vs, runs, first = [], [], [], None
     for d in directions:
@@ -235,7 +243,7 @@ def _rows(engine, conds, objective, values=()):
 
 
 def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batch=None, compare=(), directions=(),
-           progress=None,
+           progress=None, compute="jax",
            clock=time.perf_counter):
     """Design controller 1 for the plant file ``source`` (see :mod:`fuzzadapt.design`).
 
@@ -244,11 +252,12 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
     ``compare``: shipped names or files of hand-tuned configurations to validate alongside;
     ``directions``: the ``--directions`` texts (:func:`~.inputs.parse_directions`), none for every
     sign pattern of D the controller represents (:func:`~.inputs.design_directions`; the file's own
-    ``[plant] direction`` does not restrict it).
+    ``[plant] direction`` does not restrict it); ``compute``: ``"jax"`` or ``"c"`` (every run on the
+    compiled C engine, ``--engine c``; the plan measured on it).
     Raises :class:`ConfigError` on bad input (before anything runs), :class:`DesignRejected` when
     the plant fails the check, :class:`NoCandidatePasses` when no candidate passes validation.
     """
-    from ..campaign.engines import make_engine
+    from ..campaign.engines import check_compute, make_engine
     from ..config import scenario_data
     from ..config.presets import PRESETS, plant_scales
     from ..outputs.directions import direction_words
@@ -257,6 +266,7 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
     from .outputs import load_text
 
     began, load = clock(), load_text()
+    check_compute(compute, batch)
     dt = check_dt(dt)
     budget_s = parse_budget(budget)
     s = dataclasses.replace(settings or Settings(), dt=dt, budget_s=budget_s)
@@ -278,7 +288,8 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
     n_train = len(directions) * train_samples
     check_budget(budget_s, n_train, s.train_horizon, dt)
     check = _check(start, pf.label, dt, s.validate_horizon)
-    start, ranges = _ranges(start, pf.label, directions, dt, s.range_seconds, scales.halves, clock=clock)
+    start, ranges = _ranges(start, pf.label, directions, dt, s.range_seconds, scales.halves, clock=clock,
+                            compute=compute)
     paper = _resolved(pf, "paper", dt, s.validate_horizon, scales)
     params = tuned_params(start, pf.explicit_controller)
     boxes = _x0_boxes(start, scales, s.x0_spread) | pf.ranges
@@ -297,7 +308,7 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
     why = refusal(budget_s, **planned)
     if why is not None:
         raise ConfigError(why)
-    engine = make_engine(workers, batch)
+    engine = make_engine(workers, batch, compute=compute)
     try:
         t_clock = clock()
         screen = _conditions(start, pf.label, train_values, s.train_horizon, dt, s.late / 2)

@@ -27,10 +27,19 @@ who wants, say, ``-O3 -march=native`` (the cache then keys the build by this CPU
 
 Where no C compiler exists, :func:`require_compiler` raises a
 :class:`~fuzzadapt.errors.ConfigError` naming ``--engine c`` and what to install (the command
-line exits 2, nothing written); a loop using a primitive with no C translation (measurement noise:
-JAX's random generator, ``random_seed``/``random_bits``/``erf_inv``) is an
+line exits 2, nothing written); a loop using a primitive with no C translation is an
 :class:`~.translate.UnsupportedPrimitiveError` naming it, ``--engine c`` and ``--engine jax``. Gradients (``tune --method gradient``) and GPUs stay with JAX:
 the C is a scalar loop on one core.
+
+Sensor noise (``[conditions] noise_std``): the C does not draw. Before each call the engine
+computes the standard normal draws of the samples the call runs with ``jax.random`` itself
+(:func:`~fuzzadapt.simulation.conditions.normal_draws`: the same threefry keys ``(seed, k)``,
+batched, bit for bit the JAX loop's), and the translated loop reads them from an input table
+(:class:`~fuzzadapt.simulation.conditions.NoiseDraws`). The table has a row per sample of a call
+(:data:`CHUNK_SAMPLES` for the metrics run, ``CHUNK`` records for the record path), 8 bytes per
+entry; computing it costs about 25 ns an entry on this machine (20 ms for 200 000 samples of 4
+entries), next to the loop's ~1 µs a sample. (Porting threefry and XLA's ``erf_inv`` to C bit for bit was not done: XLA's ``log1p``
+and polynomial are its own, not libm's.)
 """
 
 import ctypes
@@ -44,6 +53,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .._pytree import evolve
 from ..errors import ConfigError
 from ..online.law import Packer
 from ..simulation import summary
@@ -233,13 +243,46 @@ def _params(system, bounds, window, t0, dt):
     return (system, bounds, tuple(jnp.asarray(w) for w in window), jnp.asarray(float(t0)), jnp.asarray(float(dt)))
 
 
+def _noise_size(system):
+    """Entries of one sample's noise draw (the measured state's or outputs' size), or None for a
+    loop without sensor noise."""
+    cond = system.conditions
+    if cond is None or cond.noise_std is None:
+        return None
+    return int(np.shape(cond.noise_std)[0])
+
+
+def _draws(system, k, samples):
+    """The noise draws (:class:`~fuzzadapt.simulation.conditions.NoiseDraws`) of a call that runs
+    ``samples`` samples from sample ``k``: rows ``k .. k + samples + 1`` (a step also reads the
+    sample after it, for an estimator), or None without noise."""
+    from ..simulation.conditions import normal_draws
+
+    size = _noise_size(system)
+    if size is None:
+        return None
+    draws = normal_draws(system.conditions.seed, int(k), samples + 2, size)
+    return type(draws)(np.asarray(draws.first), np.asarray(draws.z))
+
+
+def _with_draws(system, draws):
+    """``system`` whose conditions read their noise from ``draws`` (traced leaves), or itself."""
+    if draws is None:
+        return system
+    return evolve(system, conditions=system.conditions.with_draws(draws))
+
+
 def engine_for(system, bounds, window, t0, dt, total, carry, acc, stride, n_intervals, *, directory=None):
     """The :class:`Engine` of :func:`~fuzzadapt.simulation.summary.summary_chunk` for this
-    structure: parameters ``(system, bounds, window, t0, dt)``, inputs ``(carry, acc, total)``."""
+    structure: parameters ``(system, bounds, window, t0, dt)``, inputs ``(carry, acc, total,
+    draws)`` (``draws`` the call's noise, None without)."""
     def fn(p, i):
-        return summary.summary_chunk(*p, stride, n_intervals, *i)
+        carry_, acc_, total_, draws_ = i
+        system_ = _with_draws(p[0], draws_)
+        return summary.summary_chunk(system_, *p[1:], stride, n_intervals, carry_, acc_, total_)
 
-    return _compile("summary", fn, _params(system, bounds, window, t0, dt), (carry, acc, jnp.asarray(total)),
+    draws = _draws(system, 0, n_intervals * stride)
+    return _compile("summary", fn, _params(system, bounds, window, t0, dt), (carry, acc, jnp.asarray(total), draws),
                     (stride, n_intervals), directory)
 
 
@@ -255,7 +298,8 @@ def summarize_c(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, windo
     params = engine.params(jax.tree_util.tree_leaves(_params(system, bounds, win, t0, dt)))
     state = (carry, acc, np.asarray(total))
     while int(state[1]["intervals"]) < total and bool(state[1]["alive"]):
-        carry, acc = engine.call(params, jax.tree_util.tree_leaves(state))
+        draws = _draws(system, state[0]["k"], n_intervals * stride)
+        carry, acc = engine.call(params, jax.tree_util.tree_leaves(state + (draws,)))
         state = (carry, acc, np.asarray(total))
     carry = jax.tree_util.tree_map(jnp.asarray, state[0])
     acc = jax.tree_util.tree_map(jnp.asarray, state[1])
@@ -292,10 +336,10 @@ def simulate_c(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, bounds
     last = np.asarray(n_rec - 1)
 
     def fn(p, i):
-        carry_, acc_, todo, done, last_ = i
-        return run_chunk(*p, stride, carry_, acc_, todo, last_, done, capacity=CHUNK)
+        carry_, acc_, todo, done, last_, draws_ = i
+        return run_chunk(_with_draws(p[0], draws_), *p[1:], stride, carry_, acc_, todo, last_, done, capacity=CHUNK)
 
-    inputs = (carry, acc, np.asarray(0), np.asarray(0), last)
+    inputs = (carry, acc, np.asarray(0), np.asarray(0), last, _draws(system, 0, CHUNK * stride))
     engine = _compile("record", fn, _params(system, bounds, win, t0, dt), inputs, (stride, CHUNK), directory)
     params = engine.params(jax.tree_util.tree_leaves(_params(system, bounds, win, t0, dt)))
     compile_s = time.perf_counter() - start
@@ -304,7 +348,9 @@ def simulate_c(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, bounds
     names = layout(system, jnp.asarray(float(t0)), jnp.asarray(float(dt)), carry)
 
     def chunk(carry, acc, todo, done):
-        return engine.call(params, jax.tree_util.tree_leaves((carry, acc, np.asarray(todo), np.asarray(done), last)))
+        draws = _draws(system, carry["k"], CHUNK * stride)
+        return engine.call(params, jax.tree_util.tree_leaves((carry, acc, np.asarray(todo), np.asarray(done), last,
+                                                             draws)))
 
     return drive_chunks(system, chunk, carry, acc, n_rec, names, bounds, win, t0, dt, stride, compile_s,
                         show=show, desc="simulate (C)")

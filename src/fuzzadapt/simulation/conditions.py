@@ -14,18 +14,25 @@ torque, actuator saturation and a one-sample computation delay (docs/semantics.m
   measurement at ``t_(k-1)`` (zero over the first step);
 - ``rate_max`` (p,): a rate limit on the actuator's input, ``|v_k - v_(k-1)| <= rate_max dt`` (the
   previous input kept in the loop's carry, 0 before the first step; issue 18).
+
+The compiled C engine (:mod:`fuzzadapt.export.engine`) does not draw: it hands the loop the draws
+of the samples it runs as :class:`NoiseDraws` (:func:`normal_draws`, computed by ``jax.random``
+itself on the same keys, so bit for bit the z_k the JAX loop draws), and :meth:`Conditions.measure`
+reads z_k from them (``Conditions.draws``; None, the default, draws in the loop).
 """
+
+import functools
 
 from .. import _jax  # noqa: F401  (float64)
 import jax
 import jax.numpy as jnp
 
-from .._pytree import field, pytree_dataclass, static
+from .._pytree import evolve, field, pytree_dataclass, static
 from .._validate import vector
 from ..errors import ConfigError
 from ..expressions.names import param_names_field
 
-__all__ = ["Conditions"]
+__all__ = ["Conditions", "NoiseDraws", "normal_draws"]
 
 
 def _optional_vector(check=None):
@@ -43,6 +50,30 @@ def _delay(value, *, name, owner):
 
 
 @pytree_dataclass
+class NoiseDraws:
+    """The standard normal draws ``z_k`` of the samples ``k = first, first + 1, ...``: ``z`` (m, size),
+    row ``k - first`` for sample ``k`` (what :meth:`Conditions.measure` reads instead of drawing)."""
+
+    first: jnp.ndarray
+    z: jnp.ndarray
+
+
+@functools.partial(jax.jit, static_argnums=(2, 3))
+def _draws(seed, first, count, size):
+    key = jax.random.key(seed)
+    ks = first + jnp.arange(count, dtype=first.dtype)
+    return jax.vmap(lambda k: jax.random.normal(jax.random.fold_in(key, k), (size,), dtype=float))(ks)
+
+
+def normal_draws(seed, first, count, size):
+    """:class:`NoiseDraws` of samples ``first .. first + count - 1``, ``size`` entries each: row j is
+    ``jax.random.normal(fold_in(key(seed), first + j), (size,))``, the z_k of
+    :meth:`Conditions.measure` bit for bit (the same generator on the same keys, batched)."""
+    first = jnp.asarray(first, dtype=jnp.result_type(int))
+    return NoiseDraws(first, _draws(jnp.asarray(seed, dtype=jnp.uint32), first, int(count), int(size)))
+
+
+@pytree_dataclass
 class Conditions:
     """Noise, disturbance, saturation and computation delay of a run (module docstring)."""
 
@@ -55,13 +86,23 @@ class Conditions:
     disturbance_params: jnp.ndarray = field(default=(), converter=vector(
         lambda owner: len(owner.disturbance_param_names), label="disturbance_params"))
     rate_max: jnp.ndarray | None = field(default=None, converter=_optional_vector("positive"))
+    draws: NoiseDraws | None = None
 
     def measure(self, x, k):
-        """The state the controller reads at sample ``k``."""
+        """The state the controller reads at sample ``k``: ``x + noise_std * z_k``, z_k drawn from
+        ``(seed, k)``, or read from :attr:`draws` (row ``k - draws.first``) where they are given."""
         if self.noise_std is None:
             return x
-        z = jax.random.normal(jax.random.fold_in(jax.random.key(self.seed), k), x.shape, dtype=x.dtype)
+        if self.draws is None:
+            z = jax.random.normal(jax.random.fold_in(jax.random.key(self.seed), k), x.shape, dtype=x.dtype)
+        else:
+            z = jax.lax.dynamic_index_in_dim(self.draws.z, k - self.draws.first, 0, keepdims=False)
         return x + self.noise_std * z
+
+    def with_draws(self, draws):
+        """These conditions reading their noise from ``draws`` (:class:`NoiseDraws`): a copy built
+        without the converters, so it works on traced leaves."""
+        return evolve(self, draws=draws)
 
     def saturate(self, u):
         """The actuator output after the saturation."""
