@@ -489,3 +489,17 @@ def test_show_of_a_ranged_param_gives_its_lines_not_a_default(tmp_path):
     assert lines["plant.params.Wr.value"].endswith("quadrotor.toml:18")
     assert lines["plant.params.Wr.range"].endswith("quadrotor.toml:18")
     assert "plant.params.Wr" not in lines
+
+
+def test_the_plan_compiles_the_validation_once_per_structure_on_the_c_engine():
+    """The tuned candidate and the preset are one structure. JAX compiles it again for the
+    validation's horizon; a C build serves every horizon, so only the other configurations build
+    (one per sign pattern each)."""
+    from fuzzadapt.design.plan import Plan
+
+    jax_plan = Plan(per_sample_s=1e-6, compile_s=5.0, parallel=2, dt=1e-3, patterns=8)
+    c_plan = Plan(per_sample_s=1e-6, compile_s=5.0, parallel=2, dt=1e-3, patterns=8, across_horizons=True)
+    runs = 3 * 64 * 120.0 / 1e-3 * 1e-6 / 2
+    assert jax_plan.validation_s(3, 64, 120.0) == pytest.approx(runs + 2 * 8 * 5.0)
+    assert c_plan.validation_s(3, 64, 120.0) == pytest.approx(runs + 1 * 8 * 5.0)
+    assert jax_plan.validation_s(4, 64, 120.0) == pytest.approx(4 / 3 * runs + 3 * 8 * 5.0)

@@ -388,3 +388,18 @@ def test_design_engine_c_designs_on_the_c_engine(tmp_path):
                     compute="c")
     assert "compiled C" in result.facts["engine"]
     assert result.chosen is not None and result.ranges["per_sample_s"] > 0
+
+
+def test_runs_of_one_structure_share_one_build_whatever_their_horizon():
+    """The metrics chunk takes its number of intervals as an input: a 0.3 s and a 0.6 s run of
+    robot-deadzone are one build (a design's training, screening and validation horizons were a
+    build each), and both give the JAX engine's metrics."""
+    from fuzzadapt.export.engine import prebuild
+
+    loop, x0 = build(load_scenario("robot-deadzone"))
+    dt = load_scenario("robot-deadzone").simulation.dt
+    assert prebuild(loop, x0, t_final=0.3, dt=dt) is prebuild(loop, x0, t_final=0.6, dt=dt)
+    for horizon in (0.3, 0.6):
+        mc = summarize_c(loop, x0, t_final=horizon, dt=dt, window=(0.0, horizon))
+        mj = summary.summarize(loop, x0, t_final=horizon, dt=dt, window=(0.0, horizon))
+        _metrics_agree(mc, mj)

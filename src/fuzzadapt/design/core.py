@@ -298,7 +298,8 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
     p = scales.p
     # the budget is the whole command's: planned from the measured runs before the training runs start
     parallel = 1 if batch is not None else max(int(workers or 1), 1)
-    plan = Plan(ranges["per_sample_s"], ranges["compile_s"], parallel, dt, len(directions))
+    plan = Plan(ranges["per_sample_s"], ranges["compile_s"], parallel, dt, len(directions),
+                across_horizons=compute == "c")
     configs_n = 3 + len(compared)  # the tuned candidate, the preset, the paper's laws, each --compare
     screen_values = train_values[::train_samples]  # the long-run screen: one draw per sign pattern
     planned = {"start_s": plan.start_s(n_train, s.train_horizon),

@@ -33,13 +33,16 @@ class Plan:
 
     ``per_sample_s``: one compiled closed-loop sample of one run [s]; ``compile_s``: one compilation
     of a structure [s]; ``parallel``: runs at once (workers, or 1 for a batch); ``dt``: the sample
-    period; ``patterns``: the sign patterns of D designed for (a compiled structure each)."""
+    period; ``patterns``: the sign patterns of D designed for (a compiled structure each);
+    ``across_horizons``: whether one compilation serves every horizon (the C engine's build) or
+    each horizon compiles again (JAX's loop, whose chunk length is static)."""
 
     per_sample_s: float
     compile_s: float
     parallel: int
     dt: float
     patterns: int
+    across_horizons: bool = False
 
     def runs_s(self, runs, horizon, structures=0):
         """``runs`` runs of ``horizon`` s spread over the workers, plus ``structures`` new compilations
@@ -57,9 +60,11 @@ class Plan:
         return self.runs_s(POPULATION * n_train, horizon) + self.runs_s(screen_runs, screen_horizon)
 
     def validation_s(self, configs, n_held_out, horizon):
-        """Every configuration on every held-out run; all but two (the tuned candidate and the
-        preset, one structure) compile per pattern."""
-        return self.runs_s(configs * n_held_out, horizon, max(configs - 1, 1) * self.patterns)
+        """Every configuration on every held-out run. The tuned candidate and the preset are one
+        structure: it compiles again per pattern for the validation's horizon unless a compilation
+        serves every horizon; every other configuration compiles per pattern."""
+        others = max(configs - 2, 0) + (0 if self.across_horizons else 1)
+        return self.runs_s(configs * n_held_out, horizon, max(others, 1) * self.patterns)
 
 
 def refusal(budget_s, spent_s, start_s, generation_s, validation_s):

@@ -16,8 +16,11 @@ inputs (:class:`~fuzzadapt.online.law.Packer`) and turned into one C function by
   every step) chunk after chunk as :func:`~fuzzadapt.simulation.driver.simulate` does, and
   returns the same :class:`~fuzzadapt.simulation.SimulationResult`.
 
-Runs of one structure (the pytree structure and static fields, the shapes, the stride and chunk
-size) share one build: new gains, references or initial states only change the values passed in.
+Runs of one structure (the pytree structure and static fields, the shapes, the stride) share one
+build: new gains, references, initial states or horizons only change the values passed in (the
+metrics chunk takes its number of intervals as an input, at most :func:`capacity`; before, each
+horizon was a build of its own, so a design's training, screening and validation runs built
+three times per sign pattern).
 Builds are kept in this process (:data:`CACHE_SIZE` of them) and on disk by
 :func:`.build.compile_shared` (``$FUZZADAPT_C_CACHE``), so each worker process of a campaign
 translates once and compiles at most once per structure. :func:`engine_flags` gives the
@@ -65,7 +68,7 @@ from .translate import UnsupportedPrimitiveError
 from .views import ctype_of
 
 __all__ = ["summarize_c", "simulate_c", "Engine", "engine_for", "require_compiler", "engine_flags", "ENGINES",
-           "check_engine", "prebuild", "CACHE_SIZE", "CHUNK_SAMPLES"]
+           "check_engine", "prebuild", "capacity", "CACHE_SIZE", "CHUNK_SAMPLES", "DRAW_BLOCK"]
 
 ENGINES = ("jax", "c")
 CACHE_SIZE = 16
@@ -252,17 +255,26 @@ def _noise_size(system):
     return int(np.shape(cond.noise_std)[0])
 
 
-def _draws(system, k, samples):
-    """The noise draws (:class:`~fuzzadapt.simulation.conditions.NoiseDraws`) of a call that runs
-    ``samples`` samples from sample ``k``: rows ``k .. k + samples + 1`` (a step also reads the
-    sample after it, for an estimator), or None without noise."""
+#: rows of noise draws computed at a time (a call's table is padded with zeros past what it runs):
+#: a few sizes, so ``normal_draws`` compiles a few times, not once per horizon
+DRAW_BLOCK = 4096
+
+
+def _draws(system, k, rows, samples=None):
+    """The noise draws (:class:`~fuzzadapt.simulation.conditions.NoiseDraws`) of a call from sample
+    ``k``: a table of ``rows`` rows (the build's size), of which the first ``samples + 2`` are
+    drawn (a step also reads the sample after it, for an estimator; ``samples`` None: all) and the
+    rest are zeros that the call does not reach; None without noise."""
     from ..simulation.conditions import normal_draws
 
     size = _noise_size(system)
     if size is None:
         return None
-    draws = normal_draws(system.conditions.seed, int(k), samples + 2, size)
-    return type(draws)(np.asarray(draws.first), np.asarray(draws.z))
+    need = rows if samples is None else min(rows, -(-(samples + 2) // DRAW_BLOCK) * DRAW_BLOCK)
+    draws = normal_draws(system.conditions.seed, int(k), need, size)
+    z = np.zeros((rows, size))
+    z[:need] = np.asarray(draws.z)
+    return type(draws)(np.asarray(draws.first), z)
 
 
 def _with_draws(system, draws):
@@ -272,18 +284,26 @@ def _with_draws(system, draws):
     return evolve(system, conditions=system.conditions.with_draws(draws))
 
 
-def engine_for(system, bounds, window, t0, dt, total, carry, acc, stride, n_intervals, *, directory=None):
-    """The :class:`Engine` of :func:`~fuzzadapt.simulation.summary.summary_chunk` for this
-    structure: parameters ``(system, bounds, window, t0, dt)``, inputs ``(carry, acc, total,
-    draws)`` (``draws`` the call's noise, None without)."""
-    def fn(p, i):
-        carry_, acc_, total_, draws_ = i
-        system_ = _with_draws(p[0], draws_)
-        return summary.summary_chunk(system_, *p[1:], stride, n_intervals, carry_, acc_, total_)
+def capacity(stride):
+    """Record intervals per call of the compiled metrics chunk: at least
+    :data:`~fuzzadapt.simulation.summary.CHUNK_INTERVALS`, about :data:`CHUNK_SAMPLES` samples. The
+    build's sizes depend on it alone, not on the horizon: a call runs ``min(capacity, left)``
+    intervals (an input), so the training, screening and validation runs of a design or a tuning
+    share one build per structure."""
+    return max(summary.CHUNK_INTERVALS, CHUNK_SAMPLES // stride)
 
-    draws = _draws(system, 0, n_intervals * stride)
-    return _compile("summary", fn, _params(system, bounds, window, t0, dt), (carry, acc, jnp.asarray(total), draws),
-                    (stride, n_intervals), directory)
+
+def engine_for(system, bounds, window, t0, dt, carry, acc, stride, *, directory=None):
+    """The :class:`Engine` of :func:`~fuzzadapt.simulation.summary.summary_chunk` for this
+    structure: parameters ``(system, bounds, window, t0, dt)``, inputs ``(carry, acc, total, todo,
+    draws)``: the run's intervals, this call's (at most :func:`capacity`), and the call's noise
+    (None without)."""
+    def fn(p, i):
+        carry_, acc_, total_, todo_, draws_ = i
+        return summary.summary_chunk(_with_draws(p[0], draws_), *p[1:], stride, todo_, carry_, acc_, total_)
+
+    inputs = (carry, acc, jnp.asarray(0), jnp.asarray(0), _draws(system, 0, capacity(stride) * stride + 2))
+    return _compile("summary", fn, _params(system, bounds, window, t0, dt), inputs, (stride,), directory)
 
 
 def summarize_c(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, window=None, control_from=1.0,
@@ -293,16 +313,16 @@ def summarize_c(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, windo
     stride, total, bounds, carry = summary._prepare(system, x0, t_final, dt, t0, record_dt, bounds)
     win = summary.judging_window(t_final, window, control_from, band)
     acc = summary.summary_init(system)
-    n_intervals = min(max(summary.CHUNK_INTERVALS, CHUNK_SAMPLES // stride), total)
-    engine = engine_for(system, bounds, win, t0, dt, total, carry, acc, stride, n_intervals, directory=directory)
+    engine = engine_for(system, bounds, win, t0, dt, carry, acc, stride, directory=directory)
     params = engine.params(jax.tree_util.tree_leaves(_params(system, bounds, win, t0, dt)))
-    state = (carry, acc, np.asarray(total))
-    while int(state[1]["intervals"]) < total and bool(state[1]["alive"]):
-        draws = _draws(system, state[0]["k"], n_intervals * stride)
-        carry, acc = engine.call(params, jax.tree_util.tree_leaves(state + (draws,)))
-        state = (carry, acc, np.asarray(total))
-    carry = jax.tree_util.tree_map(jnp.asarray, state[0])
-    acc = jax.tree_util.tree_map(jnp.asarray, state[1])
+    cap = capacity(stride)
+    while int(acc["intervals"]) < total and bool(acc["alive"]):
+        todo = min(cap, total - int(acc["intervals"]))
+        draws = _draws(system, carry["k"], cap * stride + 2, todo * stride)
+        carry, acc = engine.call(params, jax.tree_util.tree_leaves((carry, acc, np.asarray(total), np.asarray(todo),
+                                                                     draws)))
+    carry = jax.tree_util.tree_map(jnp.asarray, carry)
+    acc = jax.tree_util.tree_map(jnp.asarray, acc)
     return summary.summary_values(acc, carry, bounds, win, completed=int(acc["intervals"]) == total)
 
 
@@ -313,8 +333,7 @@ def prebuild(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, window=N
     there), and its worker processes then find the library in the disk cache."""
     stride, total, bounds, carry = summary._prepare(system, x0, t_final, dt, t0, record_dt, bounds)
     win = summary.judging_window(t_final, window, control_from, band)
-    n_intervals = min(max(summary.CHUNK_INTERVALS, CHUNK_SAMPLES // stride), total)
-    return engine_for(system, bounds, win, t0, dt, total, carry, summary.summary_init(system), stride, n_intervals)
+    return engine_for(system, bounds, win, t0, dt, carry, summary.summary_init(system), stride)
 
 
 def simulate_c(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, bounds=None, progress=None, window=None,
@@ -339,7 +358,7 @@ def simulate_c(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, bounds
         carry_, acc_, todo, done, last_, draws_ = i
         return run_chunk(_with_draws(p[0], draws_), *p[1:], stride, carry_, acc_, todo, last_, done, capacity=CHUNK)
 
-    inputs = (carry, acc, np.asarray(0), np.asarray(0), last, _draws(system, 0, CHUNK * stride))
+    inputs = (carry, acc, np.asarray(0), np.asarray(0), last, _draws(system, 0, CHUNK * stride + 2))
     engine = _compile("record", fn, _params(system, bounds, win, t0, dt), inputs, (stride, CHUNK), directory)
     params = engine.params(jax.tree_util.tree_leaves(_params(system, bounds, win, t0, dt)))
     compile_s = time.perf_counter() - start
@@ -348,7 +367,7 @@ def simulate_c(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, bounds
     names = layout(system, jnp.asarray(float(t0)), jnp.asarray(float(dt)), carry)
 
     def chunk(carry, acc, todo, done):
-        draws = _draws(system, carry["k"], CHUNK * stride)
+        draws = _draws(system, carry["k"], CHUNK * stride + 2, todo * stride)
         return engine.call(params, jax.tree_util.tree_leaves((carry, acc, np.asarray(todo), np.asarray(done), last,
                                                              draws)))
 

@@ -117,7 +117,8 @@ def _at_limit(cond, v, u, v_prev, dt):
 
 
 def summary_chunk(system, bounds, window, t0, dt, stride, n_intervals, carry, acc, total):
-    """Advance up to ``n_intervals`` record intervals of ``stride`` steps (static counts) from
+    """Advance up to ``n_intervals`` record intervals of ``stride`` steps (``stride`` static;
+    ``n_intervals`` static here, traced in the compiled C engine's call, a while loop there) from
     ``carry``, accumulating the metrics in ``acc``; a run whose ``intervals`` reached ``total`` or
     that failed is left as it is. Returns ``(carry, acc)``. Pure: ``jax.vmap`` batches it."""
     p = system.plant.p
