@@ -261,21 +261,17 @@ def test_bad_engine_options_exit_2(run_cli, tmp_path, args, says):
 
 
 @pytest.mark.needs_cc
-def test_a_noisy_rig_runs_in_c_as_in_jax(run_cli, tmp_path):
+def test_a_noisy_rig_runs_in_c_as_in_jax():
     """Sensor noise on the C engine: the draws of ``jax.random`` on the same keys, handed to the C
     (conditions.NoiseDraws), so a rig's sweep (noise, quantisation, an estimator) gives the JAX
     engine's table to rounding (the rounding a noise-free loop shows too)."""
-    spec = tmp_path / "noisy.toml"
-    spec.write_text('base = "robot-deadzone-encoders-1khz"\nhorizon = 0.2\nwindow = [0.0, 0.2]\n\n'
-                    '[grid]\n"plant.x0[0]" = [0.3, 0.5]\n')
-    tables = {}
-    for engine in ("c", "jax"):
-        out = tmp_path / engine
-        r = run_cli(["sweep", str(spec), "--engine", engine, "--workers", "1", "--out", str(out)], tmp_path)
-        assert r.returncode == 0, r.stderr
-        tables[engine] = pd.read_parquet(out / "sweep.parquet")
-    c, j = tables["c"], tables["jax"]
-    assert list(c.columns) == list(j.columns) and len(c) == 2 and j["success"].all()
+    from fuzzadapt.campaign import run
+
+    spec = {"base": "robot-deadzone-encoders-1khz", "horizon": 0.2, "window": [0.0, 0.2],
+            "grid": {"plant.x0[0]": [0.3, 0.5]}}
+    c = run(spec, workers=1, compute="c", progress=False)
+    j = run(spec, workers=1, progress=False)
+    assert "compiled C" in c.attrs["engine"] and len(c) == 2 and j["success"].all()
     for col in ("max_e_1", "max_e_2", "tv_1", "energy_1"):
         _close(c[col].to_numpy(), j[col].to_numpy(), col)
 
