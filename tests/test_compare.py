@@ -113,14 +113,15 @@ def folder(tmp_path_factory):
 #: after three of its held-out rows were lost (its table and folder copied first); (5) the untuned
 #: comparison with --force into the copy of the tuned one's folder. Then the tuning alone,
 #: uninterrupted, in memory.
-SESSION = """
+#: what a session script starts with (this module's and test_compare_fronts'): ``folder`` (its
+#: argument), ``log``, ``cli(name, *args)`` (the command line in this process, its exit code and
+#: output logged under ``name``) and ``interrupted``, an ``Inline.map`` stopped by Ctrl-C
+#: (KeyboardInterrupt) at its second run
+SESSION_PREAMBLE = """
 import contextlib, io, json, shutil, sys
 from pathlib import Path
-import pandas as pd
 from fuzzadapt.cli import main
 from fuzzadapt.campaign import engines
-from fuzzadapt.compare import load_compare_spec
-from fuzzadapt.compare.tuning import tune_controllers, tuning_specs
 
 folder = Path(sys.argv[1])
 log = {}
@@ -141,6 +142,12 @@ def interrupted(self, jobs):
         if n == 1:
             raise KeyboardInterrupt
         yield item
+"""
+
+SESSION = SESSION_PREAMBLE + """
+import pandas as pd
+from fuzzadapt.compare import load_compare_spec
+from fuzzadapt.compare.tuning import tune_controllers, tuning_specs
 
 tuned = folder / "tuned-out"
 engines.Inline.map = interrupted

@@ -20,7 +20,8 @@ import pytest
 
 from fuzzadapt.compare.front import dominance_rows, dominates, front_dominance, pareto_front, point_rows
 
-from test_compare import SPEC as TINY_SPEC, TINY as TINY_SCENARIO  # the tiny scenario and spec of test_compare
+# test_compare's tiny scenario, spec and session helpers
+from test_compare import SESSION_PREAMBLE, SPEC as TINY_SPEC, TINY as TINY_SCENARIO
 
 TINY = TINY_SCENARIO + """[units]
 inputs = ["N m", "N m"]
@@ -233,32 +234,7 @@ def test_a_spec_without_weightings_or_variants_has_no_fronts(tmp_path):
 
 #: (1) the comparison --quick, stopped by Ctrl-C at the second candidate of its first tuning;
 #: (2) the same command again (it resumes); (3) once more: nothing new to compute.
-SESSION = """
-import contextlib, io, json, sys
-from pathlib import Path
-from fuzzadapt.cli import main
-from fuzzadapt.campaign import engines
-
-folder = Path(sys.argv[1])
-log = {}
-
-def cli(name, *args):
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            main([str(a) for a in args])
-            code = 0
-        except SystemExit as exc:
-            code = exc.code
-    log[name] = {"code": code, "stdout": out.getvalue(), "stderr": err.getvalue()}
-
-real = engines.Inline.map
-def interrupted(self, jobs):
-    for n, item in enumerate(real(self, jobs)):
-        if n == 1:
-            raise KeyboardInterrupt
-        yield item
-
+SESSION = SESSION_PREAMBLE + """
 out = folder / "out"
 args = ("compare", folder / "spec.toml", "--out", out, "--workers", 1, "--quick")
 engines.Inline.map = interrupted
