@@ -198,5 +198,5 @@ def test_a_scenario_without_a_controller_is_told_to_name_a_preset():
 
     data = {k: v for k, v in scenario_data("robot-deadzone")[0].items() if k != "controller"}
     with pytest.raises(ConfigError, match=r'plant: controller: missing table: give a \[controller\], or name a preset '
-                                          r'scaled to the plant \(\[controller\] preset = "robust-1khz"'):
+                                          r'scaled to the plant \(\[controller\] preset = "recommended-1khz"'):
         parse_scenario(data, "plant")

@@ -84,6 +84,53 @@ def test_smooth_1khz_preset_on_the_robot_is_the_shipped_gentle_law_but_the_dead_
     assert not bare["modifications"]["limit_aware"] and bare["modifications"]["command_tau"] == [0.01, 0.01]
 
 
+RIG = ('[measurement]\nmeasure = "outputs"\nresolution = [0.0015339807878856412, 0.0015339807878856412]\n'
+       '[conditions]\nnoise_std = [{noise}, {noise}]\nu_max = [50.0, 22.0]\n')
+
+
+def test_rig_1khz_preset_gives_the_estimator_and_lambda_from_the_noise(tmp_path):
+    """issue 34: the rig preset on the robot's 4096-count encoders (noise 1e-4 rad: sigma_y = 4.5e-4)
+    is the recommendation on positions only: a filtered derivative of T = 0.32 / lambda = 0.02 s,
+    the k0 layer, limit-aware at (u_max + 6) / 2 = [28, 14] (robot-deadzone-encoders-1khz's limit),
+    no command filter. Ten times the noise puts more on S than the dead-zone holds at lambda 16:
+    lambda comes down (to dz / (sigma_y (1 + 1 / 0.32))), T goes up with it; an estimator the file
+    chooses is kept whole."""
+    from fuzzadapt.config.presets import RIG_LAG
+
+    quiet = load_scenario(str(_preset_file(tmp_path, "robot-deadzone", "rig-1khz", RIG.format(noise=1e-4))))
+    c = quiet.controller.model_dump()
+    assert list(quiet.controller.lam) == [16.0, 16.0] and quiet.measurement.measure == "outputs"
+    assert quiet.estimator.kind == "filtered-derivative" and list(quiet.estimator.T) == [0.02, 0.02]
+    mods = c["modifications"]
+    assert mods["limit_aware"] and mods["limit"] == [28.0, 14.0] and mods["command_tau"] is None
+    assert mods["direction_search"] == "hysteresis-channels" and _close(mods["k0_layer"], [0.09314, 0.0621])
+    noisy = load_scenario(str(_preset_file(tmp_path, "robot-deadzone", "rig-1khz", RIG.format(noise=1e-3))))
+    lam, T = noisy.controller.lam, list(noisy.estimator.T)
+    sigma = math.sqrt(1e-6 + 0.0015339807878856412 ** 2 / 12)
+    dz = noisy.controller.modifications.deadzone
+    assert lam[0] < 16.0 and _close(lam[0], dz[0] / (sigma * (1 + 1 / RIG_LAG)), rtol=2e-3)
+    assert _close(T, [RIG_LAG / x for x in lam], rtol=1e-3)
+    own = load_scenario(str(_preset_file(tmp_path, "robot-deadzone", "rig-1khz", RIG.format(noise=1e-4)
+                                         + '[estimator]\nkind = "high-gain"\neps = 0.005\n')))
+    assert own.estimator.kind == "high-gain"
+    from fuzzadapt.config.origins import show_text
+
+    path = _preset_file(tmp_path, "robot-deadzone", "rig-1khz", RIG.format(noise=1e-4))
+    lines = {line.split(" = ")[0]: line for line in show_text(str(path)).splitlines()}
+    assert "# preset `rig-1khz` (" in lines["estimator.T"] and lines["estimator.T"].endswith("p.toml:6)")
+    assert "p.toml:" in lines["measurement.measure"]  # the file's own
+
+
+def test_design_starts_from_the_preset_for_what_the_file_says_of_the_rig():
+    from fuzzadapt.design.inputs import preset_for
+
+    assert preset_for(1e-4, {}) == "robust"
+    assert preset_for(1e-3, {}) == "recommended-1khz"
+    assert preset_for(1e-3, {"conditions": {"u_max": [1.0]}}) == "smooth-1khz"
+    assert preset_for(1e-3, {"conditions": {"u_max": [1.0]}, "measurement": {"measure": "outputs"}}) == "rig-1khz"
+    assert preset_for(1e-3, {"measurement": {"measure": "state", "resolution": [0.1]}}) == "recommended-1khz"
+
+
 def test_a_three_output_structure_past_4096_rules_is_reduced_and_the_others_kept():
     """issue 34: the paper's structure grows as 3^(n + p - 1): on the quadrotor's attitude (n = 6,
     p = 3) 6561 + 2187 + 729 rules. A preset keeps it up to 4096 rules in all (the robot's 243 + 81,
@@ -247,6 +294,10 @@ def test_design_end_to_end(tmp_path, run_cli):
     r = run_cli(["design", str(plant), "--quick", "--budget", "2m", "--workers", "1", "--out", "out",
                  "--docs", str(docs), "--directions", "+1"], tmp_path)
     assert r.returncode == 0, r.stderr + r.stdout
+    # progress on stderr: each phase with the time spent and an estimate of what is left (issue 34)
+    said = [line for line in r.stderr.splitlines() if line.startswith("design [")]
+    assert "planned:" in said[0] and "s left" in said[0] and "generation 1 in" in r.stderr
+    assert "validating 3 configurations on 2 held-out runs of 3 s" in said[-1]
     out = tmp_path / "out"
     designed = tomllib.loads((out / "designed.toml").read_text())
     assert "base" not in designed and "preset" not in designed["controller"]
@@ -257,7 +308,7 @@ def test_design_end_to_end(tmp_path, run_cli):
     result = simulate(loop, x0, t_final=scenario.simulation.t_final, dt=scenario.simulation.dt)
     assert result.success
     md = (out / "design.md").read_text()
-    assert "preset (robust-1khz)" in md and "paper's laws (preset paper)" in md and "**(chosen)**" in md
+    assert "preset (recommended-1khz)" in md and "paper's laws (preset paper)" in md and "**(chosen)**" in md
     assert "`plant.params.a` in [1.5, 2.5]" in md and "D = -I" not in md and "| D = I | 2 of 2 (100%) |" in md
     assert md.splitlines()[2].startswith("Sign patterns of D designed and validated for: D = I (given by --directions)")
     head = (out / "designed.toml").read_text().splitlines()
@@ -397,20 +448,46 @@ def test_training_runs_that_all_compiled_do_not_overstate_a_generation(tmp_path,
 def test_a_budget_that_cannot_hold_the_design_is_refused_before_the_training_runs(tmp_path, run_cli, monkeypatch):
     """The plan (measured: a compiled sample, a compilation) says the training runs, one generation
     and the validation need more than the budget: exit 2 naming --budget, what each phase needs and
-    a budget that fits, before any training run (nothing written)."""
+    a budget that fits, before any training run (nothing written), and planned from the first
+    direction's ranges run: the other direction's never starts (issue 34: refused within seconds)."""
     import fuzzadapt.design.core as core
+    import fuzzadapt.simulation
 
     def no_rows(*args, **kwargs):
         raise AssertionError("a training run started")
 
+    runs, simulate = [], fuzzadapt.simulation.simulate
+
+    def counted(loop, x0, **kwargs):
+        runs.append(kwargs["t_final"])
+        return simulate(loop, x0, **kwargs)
+
     monkeypatch.setattr(core, "_rows", no_rows)
+    monkeypatch.setattr(fuzzadapt.simulation, "simulate", counted)
     plant = _write(tmp_path / "small.toml", SMALL.format(gain="2.0"))
     # the full sizes (64 held-out runs of 120 s, 16 training runs of 20 s) in 30 s on this machine: no
     r = run_cli(["design", str(plant), "--budget", "30s", "--workers", "1", "--out", "out"], tmp_path)
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert "--budget: 30 s cannot hold this design: measured here, the preset's training runs need about" in r.stderr
     assert "one generation of the search" in r.stderr and "Give --budget" in r.stderr
+    assert len(runs) == 2  # the first direction's run and its compiled repeat, nothing else
     assert not (tmp_path / "out").exists()
+
+
+def test_a_tuned_candidate_that_gives_up_the_preset_s_accuracy_in_one_pattern_is_less_accurate():
+    """issue 34: the search trades the error against chattering and energy; on the robot's rig its
+    best tracked 4.8x worse than the preset. The choice refuses a tuned candidate whose late max |e|
+    median exceeds 2x the preset's, pooled or in any one sign pattern of D."""
+    from fuzzadapt.design.core import _less_accurate
+
+    def summary(pooled, **by):
+        return {"median_max_e": pooled, "by_direction": {k: {"median_max_e": v} for k, v in by.items()}}
+
+    preset = summary(1.0e-3, I=1.0e-3, minus=1.0e-3)
+    assert _less_accurate(summary(1.5e-3, I=1.9e-3, minus=1.1e-3), preset, 2.0) == ""
+    assert "pooled" in _less_accurate(summary(2.5e-3, I=1.0e-3, minus=1.0e-3), preset, 2.0)
+    assert _less_accurate(summary(1.5e-3, I=1.0e-3, minus=3.0e-3), preset, 2.0).endswith("0.003 against 0.001, minus")
+    assert _less_accurate(summary(None, I=None), preset, 2.0) == ""  # nothing bounded: not judged here
 
 
 def test_validation_summary_reports_the_share_at_the_actuator_s_limit():
@@ -486,8 +563,8 @@ def test_show_of_a_ranged_param_gives_its_lines_not_a_default(tmp_path):
     path = _write(tmp_path / "q.toml", f'base = "{EXAMPLES / "quadrotor.toml"}"\nname = "q"\n'
                                        '[controller]\npreset = "robust-1khz"\n')
     lines = {line.split(" = ")[0]: line for line in show_text(str(path)).splitlines()}
-    assert lines["plant.params.Wr.value"].endswith("quadrotor.toml:18")
-    assert lines["plant.params.Wr.range"].endswith("quadrotor.toml:18")
+    assert lines["plant.params.Wr.value"].endswith("quadrotor.toml:20")
+    assert lines["plant.params.Wr.range"].endswith("quadrotor.toml:20")
     assert "plant.params.Wr" not in lines
 
 

@@ -244,3 +244,18 @@ def test_the_engineer_figure_gives_u_its_own_axis_where_v_dwarfs_it():
     assert np.max(np.abs(result.signals["v_max"])) > 5 * 2.0 and len(twins) == 2
     _, twins = input_axes(())
     assert twins == []  # u and v alike in scale: one axis
+
+
+def test_the_engineer_figure_shows_a_gain_per_channel_for_a_direction_searched_per_channel():
+    """issue 34: with the direction switched per channel the last row drew one zeta that never moves
+    and p lines each labelled N(zeta); it now draws N_i and k0_i, one labelled line per channel."""
+    from fuzzadapt.config import build, load_scenario
+    from fuzzadapt.outputs.plotting import run_figure
+    from fuzzadapt.simulation import simulate
+
+    scenario = load_scenario("robot-deadzone-recommended-1khz")
+    loop, x0 = build(scenario)
+    fig = run_figure(simulate(loop, x0, t_final=0.2, dt=1e-3, progress=False), scenario)
+    labels = {ax.get_ylabel(): [line.get_label() for line in ax.get_lines()] for ax in fig.axes}
+    assert labels["switched gain N_i"] == ["N1 (channel 1)", "N2 (channel 2)"]
+    assert labels["robust gain k0_i"] == ["k01", "k02"] and "zeta" not in labels and "N(zeta)" not in labels

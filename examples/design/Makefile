@@ -1,49 +1,44 @@
-# The evidence of docs/design.md (issue 21): `fuzzadapt design` on four plants at 1 kHz, both control
-# directions, a 3-minute tuning budget each, validated on 64 held-out draws over 120 s. Each design
-# writes outputs/<plant>/designed.toml and design.md and fills its region of docs/design.md.
+# The evidence of docs/design.md (issues 21 and 34): `fuzzadapt design` on the shipped example plants
+# at 1 kHz, every sign pattern of D (the default), the compiled C engine, a 3-minute budget (the
+# whole command's wall time; more where 3 minutes were refused, said at the target), validated on 64 held-out draws over 120 s. Each design writes
+# outputs/<plant>/designed.toml and design.md and fills its region of docs/design.md.
 # Run from this folder with the project's virtual environment (or FUZZADAPT=...):
-#   make docs       # the four designs, one after another (6-20 minutes each on the loaded 2-core machine)
+#   make docs       # every design, one after another (about 45 minutes on the 2-core machine)
 #   make robot      # one of them
 FUZZADAPT ?= ../../.venv/bin/fuzzadapt
 OUT ?= outputs
 DOCS ?= ../../docs/design.md
 BUDGET ?= 3m
-DESIGN = $(FUZZADAPT) design --dt 1e-3 --budget $(BUDGET) --workers 2 --force --docs $(DOCS)
+DESIGN = $(FUZZADAPT) design --dt 1e-3 --budget $(BUDGET) --engine c --workers 2 --force --docs $(DOCS)
 
-docs: robot pendulums arm-belt arm-belt-channels flexible-joint
+docs: robot pendulums arm-belt flexible-joint robot-rig quadrotor
 
 robot:
 	uptime
-	$(DESIGN) robot.toml --out $(OUT)/robot --compare robot-deadzone-tuned-1khz --compare robot-deadzone-robust-1khz
+	$(DESIGN) robot.toml --out $(OUT)/robot --compare robot-deadzone-tuned-1khz --compare robot-deadzone-recommended-1khz
 
 pendulums:
 	uptime
-	$(DESIGN) pendulums.toml --out $(OUT)/pendulums --compare pendulums-deadzone-tuned-1khz
+	$(DESIGN) pendulums.toml --out $(OUT)/pendulums --compare pendulums-deadzone-tuned-1khz --compare pendulums-deadzone-recommended-1khz
 
+# eight sign patterns of D: 5 minutes (3 were refused after 8 s: 245 s planned)
 arm-belt:
 	uptime
-	$(DESIGN) arm-belt.toml --out $(OUT)/arm-belt
-
-# every sign pattern of D (8 for three channels: issue 29), with the 15-minute budget of
-# docs/design.md's region (measured before `design` timed compiled runs again: docs/design.md).
-arm-belt-channels:
-	uptime
-	$(FUZZADAPT) design --dt 1e-3 --budget 15m --workers 2 --force --docs $(DOCS) arm-belt-channels.toml --out $(OUT)/arm-belt-channels
+	$(FUZZADAPT) design --dt 1e-3 --budget 5m --engine c --workers 2 --force --docs $(DOCS) arm-belt.toml --out $(OUT)/arm-belt
 
 flexible-joint:
 	uptime
 	$(DESIGN) flexible-joint.toml --out $(OUT)/flexible-joint
 
-# issue 34's quadrotor attitude (three torques, limits 0.5 / 0.5 / 0.2 N m, IMU noise) on the C
-# engine: from the default preset (robust-1khz: nothing passes, the preset sits at the torque
-# limits) and from the gentle law's preset (smooth-1khz: every sign pattern of D, 9-minute budget).
-# Not part of `docs`: docs/design.md quotes their design.md files (outputs/quadrotor*/).
+# positions only, encoders, torque limits: the preset rig-1khz (4 minutes: 3 were refused, 229 s planned)
+robot-rig:
+	uptime
+	$(FUZZADAPT) design --dt 1e-3 --budget 4m --engine c --workers 2 --force --docs $(DOCS) robot-rig.toml --out $(OUT)/robot-rig --compare robot-deadzone-encoders-1khz
+
+# issue 34's quadrotor attitude (three torques at their limits, IMU noise): the preset smooth-1khz,
+# eight sign patterns of D and a larger structure: a 9-minute budget
 quadrotor:
 	uptime
-	$(FUZZADAPT) design --dt 1e-3 --budget 6m --engine c --workers 2 --force quadrotor.toml --out $(OUT)/quadrotor
+	$(FUZZADAPT) design --dt 1e-3 --budget 9m --engine c --workers 2 --force --docs $(DOCS) quadrotor.toml --out $(OUT)/quadrotor
 
-quadrotor-smooth:
-	uptime
-	$(FUZZADAPT) design --dt 1e-3 --budget 9m --engine c --workers 2 --force quadrotor-smooth.toml --out $(OUT)/quadrotor-smooth
-
-.PHONY: docs robot pendulums arm-belt arm-belt-channels flexible-joint quadrotor quadrotor-smooth
+.PHONY: docs robot pendulums arm-belt flexible-joint robot-rig quadrotor

@@ -298,7 +298,7 @@ def design(plant, dt, budget, out, docs, compare, directions, workers, batch, se
 
     _exit(design_command(plant, dt=dt, budget=budget, out=out, docs=docs, workers=workers, batch=batch,
                          compare=compare, directions=directions, force=force, quick=quick, seed=seed,
-                         echo=click.echo, engine=engine))
+                         echo=click.echo, engine=engine, progress=lambda text: click.echo(text, err=True)))
 
 
 @cli.command()

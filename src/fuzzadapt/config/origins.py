@@ -103,14 +103,20 @@ def origins(source, overrides=()):
 
     named = next((i for i, link in enumerate(chain) if isinstance(link.tables.get("controller"), dict)
                   and "preset" in link.tables["controller"]), None)
+    preset = None
+    if named is not None:
+        where = lines[named].get(("controller", "preset"))
+        preset = (f"preset `{chain[named].tables['controller']['preset']}` "
+                  f"({chain[named].label}{':' + str(where) if where else ''})")
     found = {}
     for path, _ in _leaves(data):
         origin = next((o for p, o in reversed(sets) if path[:len(p)] == p), None)
         if origin is None and named is not None and path[:1] == ("controller",) and path[1] in MANAGED \
                 and not any(_holds(link.tables, path) for link in chain[:named + 1]):
-            where = lines[named].get(("controller", "preset"))
-            origin = (f"preset `{chain[named].tables['controller']['preset']}` "
-                      f"({chain[named].label}{':' + str(where) if where else ''})")
+            origin = preset
+        if origin is None and named is not None and path[:1] in (("estimator",), ("measurement",)) \
+                and not any(_holds(link.tables, path) for link in chain):
+            origin = preset  # the rig preset's estimator and measure (presets.rig_tables)
         if origin is None:
             for link, known in zip(chain[:named + 1] if named is not None and path[:1] == ("controller",)
                                    and path[1:2] and path[1] in MANAGED else chain, lines):

@@ -54,6 +54,20 @@ sampled bounds (docs/design.md gives the comparison). Presets:
     adaptation dead-zone (``k0_layer``), and, where the plant file gives ``[conditions] u_max``,
     limit-aware adaptation at the command that reaches it through the actuator's decomposition
     (21), ``v_limit = (u_max + d*) / b`` (the robot: (30 + 6) / 2 = 18); without u_max no limit.
+``rig-1khz``
+    The recommendation on a rig that measures the positions only (issue 34, docs/measurement.md):
+    ``[measurement] measure = "outputs"`` and a filtered derivative (``[estimator] kind =
+    "filtered-derivative"``) where the file gives neither, the k0 layer and the limit-aware law of
+    ``smooth-1khz`` without its command filter (on a rig the filter's delay adds to the
+    estimator's: robot-deadzone-encoders-smooth-1khz). Lambda and the filter's time constant come
+    from the position's noise ``sigma_y`` (the sensor noise and the quantisation step q, ``sqrt(
+    noise_std^2 + q^2 / 12)``): the filter lags by ``T = RIG_LAG / lambda_i`` (lambda T = 0.32:
+    measured on the robot's 4096-count rig, 30 s, every pattern of D, the limits reached at most
+    0.8 % of the late window at lambda T = 0.32 and up to 30 % at 0.64), and lambda_i is the
+    preset's or less, so that the noise the estimate puts on S_i, ``sigma_y (lambda_i +
+    1 / T)^(r_i - 1)``, stays within the adaptation dead-zone (the robot's rig: sigma_y = 4.5e-4
+    rad, lambda 16, T = 0.02 s; T = 0.01 s put 1.75 dead-zones of noise on S and 11-15 % of the
+    late window at the limit).
 
 Explicit values override a preset: the file that names the preset (and every file or ``--set``
 above it) keeps its own controller keys; the keys of deeper ``base`` files are replaced by the
@@ -71,7 +85,7 @@ import numpy as np
 from ..errors import ConfigError
 
 __all__ = ["Preset", "PRESETS", "Scales", "plant_scales", "resolve", "expand", "strip_managed", "preset_names",
-           "MANAGED", "DOMAIN_FACTOR", "V_FACTOR", "NOISE_FACTOR"]
+           "MANAGED", "DOMAIN_FACTOR", "V_FACTOR", "NOISE_FACTOR", "rig_tables", "RIG_LAG"]
 
 DOMAIN_FACTOR = 2.0     # state domains: c +- 2 h (the robot's [-2, 2] for sin t)
 V_FACTOR = 25.0 / 4.5032  # v domains: the robot's [-25, 25] for v2 over its v_scale_2 = (3.006 + 6) / 2
@@ -118,6 +132,7 @@ class Preset:
     switching: dict | None = None  # a hysteresis-switching direction search (direction_search, switch_*)
     k0_bound_rate: float = math.inf  # k0_bound = k0_bound_rate / kappa, as k1 (inf: no projection)
     gentle: bool = False  # the command filter, the k0 layer and limit-aware adaptation at the plant's u_max
+    rig: bool = False     # positions only: the estimator, lambda from the noise, the k0 layer, limit-aware
 
 
 PRESETS = {
@@ -149,6 +164,10 @@ PRESETS["smooth-1khz"] = dataclasses.replace(
     PRESETS["recommended-1khz"], name="smooth-1khz", lambda_rate=12.0, gentle=True,
     description="robot-deadzone-smooth-1khz: the recommendation gentle on the actuator (lambda 12, a command "
                 "filter, a k0 layer, limit-aware at the plant's u_max)")
+PRESETS["rig-1khz"] = dataclasses.replace(
+    PRESETS["recommended-1khz"], name="rig-1khz", rig=True,
+    description="the recommendation on positions only: a filtered derivative and lambda from the noise, a k0 "
+                "layer, limit-aware at the plant's u_max")
 
 #: rules in all past which a preset reduces the paper's structure, and the systems it reduces: those
 #: of more than REDUCED_ABOVE rules (:func:`_fuzzy_tables`; design.md warns past the same count)
@@ -159,6 +178,9 @@ REDUCED_ABOVE = 729
 COMMAND_TAU_SAMPLES = 10
 #: the gentle preset's k0 layer over the adaptation dead-zone (a layer must exceed it)
 K0_LAYER_RATIO = 2.0
+#: the rig preset's estimator lag: lambda_i T_i (the robot's 4096-count rig at 1 kHz, 30 s, every
+#: pattern of D: 0.16-0.32 bounded and off the limits; 0.64 at the limits up to 30 % of the late window)
+RIG_LAG = 0.32
 
 
 def preset_names():
@@ -177,7 +199,9 @@ class Scales:
     slopes of (21); ``kappa``: ``mean(b) sqrt(sigma_min sigma_max)``; ``noise_s``: the standard
     deviation the sensor noise puts on S_i (with the preset's lambda); ``dt``: the sample period;
     ``v_limit``: where the file gives ``[conditions] u_max``, the command at which the actuator's
-    output reaches it through the decomposition (21), ``(u_max + d*) / b`` (else None).
+    output reaches it through the decomposition (21), ``(u_max + d*) / b`` (else None);
+    ``output_noise``: per output, the standard deviation of the measured position, the noise and
+    the quantisation of ``[measurement] resolution`` q together, ``sqrt(noise^2 + q^2 / 12)``.
     """
 
     p: int
@@ -195,6 +219,7 @@ class Scales:
     dt: float
     horizon: float
     v_limit: tuple | None = None  # per input: the command v at which u reaches [conditions] u_max
+    output_noise: tuple = ()  # per output: the position's noise, sqrt(noise_std^2 + q^2 / 12) with q the resolution
 
     def domain(self, k):
         """The interval ``[lo, hi]`` of state entry ``k`` (0-based)."""
@@ -227,6 +252,9 @@ def _parts(data, label):
     from .scenario import parse_scenario
 
     tables = {k: v for k, v in data.items() if k != "controller"} | {"controller": dict(_PLACEHOLDER)}
+    measurement = tables.get("measurement")
+    if isinstance(measurement, dict) and measurement.get("measure") == "outputs" and "estimator" not in tables:
+        tables["estimator"] = {"kind": "filtered-derivative", "T": 1.0}  # the rig preset gives the real one
     scenario = parse_scenario(tables, label)
     plant = kind_of("plant", scenario.plant).build(scenario.plant, None)
     ctx = Context(p=plant.p, relative_degrees=tuple(plant.relative_degrees), x0=tuple(scenario.plant.x0),
@@ -246,6 +274,7 @@ def plant_scales(data, label="scenario", *, dt=None, samples=2048, seed=0):
     import jax.numpy as jnp
 
     from ..reference import derivatives, desired_state
+    from ..tracking import offsets
 
     scenario, plant, actuator, reference = _parts(data, label)
     rd = tuple(int(r) for r in plant.relative_degrees)
@@ -320,6 +349,10 @@ def plant_scales(data, label="scenario", *, dt=None, samples=2048, seed=0):
             for i, r in enumerate(rd):
                 noise[k] = std[i]
                 k += r
+    positions = [noise[k] for k in offsets(rd)]
+    resolution = (np.zeros(p) if scenario.measurement is None or scenario.measurement.resolution is None
+                  else np.broadcast_to(np.asarray(scenario.measurement.resolution, dtype=float), (p,)))
+    output_noise = tuple(float(math.sqrt(a ** 2 + q ** 2 / 12.0)) for a, q in zip(positions, resolution))
     v_limit = None
     if cond is not None and cond.u_max is not None:
         limits = np.broadcast_to(np.asarray(cond.u_max, dtype=float), (p,))
@@ -327,7 +360,8 @@ def plant_scales(data, label="scenario", *, dt=None, samples=2048, seed=0):
     return Scales(p=p, relative_degrees=rd, centers=tuple(centers), halves=tuple(halves), omega=tuple(omega),
                   s_scale=tuple(s_scale), v_scale=v_scale, sigma_min=s_min, sigma_max=s_max,
                   b=tuple(float(x) for x in b), kappa=float(np.mean(b)) * math.sqrt(s_min * s_max),
-                  noise_std=tuple(float(x) for x in noise), dt=dt, horizon=horizon, v_limit=v_limit)
+                  noise_std=tuple(float(x) for x in noise), dt=dt, horizon=horizon, v_limit=v_limit,
+                  output_noise=output_noise)
 
 
 def _round(x):
@@ -374,6 +408,8 @@ def resolve(name, scales):
     p, kappa, dt = scales.p, scales.kappa, scales.dt
     loop = max(scales.b) * scales.sigma_max * dt  # b sigma_max dt: one sample of the input gain
     lam = [_round(pre.lambda_rate * w) for w in scales.omega]
+    if pre.rig:
+        lam = [_round(x) for x in _rig_lambda(pre, scales, lam)]
     cap_k1, cap_gamma1 = (K1_DT_CAP / loop, GAMMA1_DT_CAP / loop) if pre.capped else (math.inf, math.inf)
     k1 = _round(min(pre.k1_rate / kappa, cap_k1))
     gamma1 = _round(min(pre.gamma1_rate / kappa, cap_gamma1))
@@ -388,8 +424,7 @@ def resolve(name, scales):
            "gamma0": [gamma0] * p, "sigma": [pre.sigma] * p, "robust": pre.robust, "robust_width": width,
            "fuzzy": _fuzzy_tables(scales)}
     if pre.modifications:
-        deadzone = [_round(max(pre.deadzone * s * ratio ** DEADZONE_EXPONENT, NOISE_FACTOR * ns, STEP_DEADZONE * st))
-                    for s, ns, st in zip(scales.s_scale, noise_s, step)]
+        deadzone = [_round(max(base, NOISE_FACTOR * ns)) for base, ns in zip(_base_deadzone(pre, scales), noise_s)]
         out["modifications"] = {"deadzone": deadzone, "zeta_gain": pre.zeta_gain, "zeta_limit": pre.zeta_limit,
                                 "zeta_deadzone": _round(max(pre.zeta_deadzone * s_mid, 2 * NOISE_FACTOR * max(noise_s)))}
         if pre.k0_bound_rate != math.inf:
@@ -397,11 +432,48 @@ def resolve(name, scales):
         if pre.switching is not None:
             out["modifications"] |= dict(pre.switching)
         if pre.gentle:
-            out["modifications"] |= {"command_tau": [_round(COMMAND_TAU_SAMPLES * dt)] * p,
-                                     "k0_layer": [_round(K0_LAYER_RATIO * d) for d in deadzone]}
+            out["modifications"] |= {"command_tau": [_round(COMMAND_TAU_SAMPLES * dt)] * p}
+        if pre.gentle or pre.rig:
+            out["modifications"] |= {"k0_layer": [_round(K0_LAYER_RATIO * d) for d in deadzone]}
             if scales.v_limit is not None:
                 out["modifications"] |= {"limit_aware": True, "limit": [_round(v) for v in scales.v_limit]}
     return out
+
+
+def _base_deadzone(pre, scales):
+    """The adaptation dead-zone of each channel before the noise floor (in S_i's units): the
+    preset's at its dt0 scaled to dt, at least :data:`STEP_DEADZONE` of one sample's step of S_i
+    (not for the uncapped ``paper``)."""
+    ratio = scales.dt / pre.dt0 if pre.scaled_by_dt else 1.0
+    step = ([b * scales.sigma_max * v * scales.dt for b, v in zip(scales.b, scales.v_scale)] if pre.capped
+            else [0.0] * scales.p)
+    return [max(pre.deadzone * s * ratio ** DEADZONE_EXPONENT, STEP_DEADZONE * st)
+            for s, st in zip(scales.s_scale, step)]
+
+
+def _rig_lambda(pre, scales, lam):
+    """The rig preset's lambda_i: the preset's ``lam`` or less, so that ``sigma_y (lambda_i + 1 /
+    T_i)^(r_i - 1)`` with ``T_i = RIG_LAG / lambda_i`` (the noise the filtered derivative puts on
+    S_i) is within the dead-zone (module docstring); an output of relative degree 1 needs no
+    estimate and keeps the preset's."""
+    out = []
+    for i, (r, sigma, dz) in enumerate(zip(scales.relative_degrees, scales.output_noise, _base_deadzone(pre, scales))):
+        if r == 1 or sigma <= 0.0:
+            out.append(lam[i])
+            continue
+        out.append(min(lam[i], (dz / sigma) ** (1.0 / (r - 1)) / (1.0 + 1.0 / RIG_LAG)))
+    return out
+
+
+def rig_tables(name, scales, controller):
+    """The tables besides ``[controller]`` that preset ``name`` sets: for ``rig-1khz``, ``measurement.measure
+    = "outputs"`` and a filtered derivative of time constant ``T_i = RIG_LAG / lambda_i`` (the
+    resolved ``controller``'s lambda; 1 for an output of relative degree 1, which it does not
+    differentiate); for any other preset nothing."""
+    if not PRESETS[name].rig:
+        return {}
+    T = [_round(RIG_LAG / lam) if r > 1 else 1.0 for lam, r in zip(controller["lambda"], scales.relative_degrees)]
+    return {"measurement": {"measure": "outputs"}, "estimator": {"kind": "filtered-derivative", "T": T}}
 
 
 def _fill(explicit, resolved):
@@ -444,4 +516,11 @@ def expand(data, label="scenario", *, dt=None, scales=None):
             raise ConfigError(f"{label}: {exc}") from None
     scales = plant_scales(data, label, dt=dt) if scales is None else scales
     explicit = {k: v for k, v in controller.items() if k != "preset"}
-    return dict(data) | {"controller": _fill(explicit, {"kind": "nussbaum"} | resolve(name, scales))}
+    resolved = _fill(explicit, {"kind": "nussbaum"} | resolve(name, scales))
+    out = dict(data) | {"controller": resolved}
+    for key, table in rig_tables(name, scales, resolved).items():  # the file's own keys win here too
+        own = data.get(key)
+        if key == "estimator" and (isinstance(own, dict) or out["measurement"].get("measure") != "outputs"):
+            continue  # an estimator the file chose is kept whole (its kind decides its keys); none for the state
+        out[key] = _fill(own if isinstance(own, dict) else {}, table)
+    return out

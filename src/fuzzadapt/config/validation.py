@@ -109,7 +109,7 @@ def _message(err, model):
             from .presets import PRESETS
 
             return ("missing table: give a [controller], or name a preset scaled to the plant "
-                    f"([controller] preset = \"robust-1khz\"; presets: {', '.join(PRESETS)}), or let "
+                    f"([controller] preset = \"recommended-1khz\"; presets: {', '.join(PRESETS)}), or let "
                     "`fuzzadapt design` make one")
         return "missing key"
     if kind == "union_tag_invalid" and isinstance(err["input"], dict):

@@ -15,9 +15,10 @@ QUICK = dict(train_runs=2, train_horizon=3.0, validate_runs=2, validate_horizon=
 
 
 def design_command(plant, *, dt, budget, out, docs=None, workers=2, batch=None, compare=(), directions=(),
-                   force=False, quick=False, seed=0, echo=print, engine="jax"):
+                   force=False, quick=False, seed=0, echo=print, engine="jax", progress=None):
     """Run the design and write its outputs; returns the exit code (0, or 1 when the plant fails the
-    check or no candidate passes validation; bad input raises :class:`ConfigError`)."""
+    check or no candidate passes validation; bad input raises :class:`ConfigError`). ``progress``:
+    what the design says of each phase and the time left (the CLI writes it to stderr)."""
     import dataclasses
 
     from ..io import write_text
@@ -40,7 +41,7 @@ def design_command(plant, *, dt, budget, out, docs=None, workers=2, batch=None, 
     started = now()
     try:
         result = design(plant, dt=dt, budget=budget, settings=settings, workers=workers, batch=batch, compare=compare,
-                        directions=directions, compute=engine)
+                        directions=directions, compute=engine, progress=progress)
     except DesignRejected as exc:
         echo(str(exc))
         return 1

@@ -5,13 +5,14 @@ and the evidence) and writes nothing (:mod:`.outputs` does).
 """
 
 import dataclasses
+import math
 import time
 
 import numpy as np
 
 from ..errors import ConfigError
 from .inputs import (DEFAULT_BUDGET_S, DEFAULT_DT, check_dt, design_directions, parse_budget, parse_directions,
-                     preset_for_dt, read_plant_file)
+                     preset_for, read_plant_file)
 from ..config.presets import PRESET_RULES
 from .plan import VALIDATION_MARGIN, Plan, refusal
 from .search import (POPULATION, TUNED, check_budget, cost_of, draw_conditions, run_search, summarise_rows,
@@ -54,6 +55,7 @@ class Settings:
     late: float = 20.0              # late max |e|: over the last 20 s
     min_bounded: float = 0.95       # the share of held-out runs a candidate must keep bounded
     max_limit_share: float = 0.2    # the share of the late window a run may spend at the actuator's limit
+    max_error_ratio: float = 2.0    # the tuned candidate's late max |e| median at most this times the preset's
     x0_spread: float = 0.5          # x0 drawn in x_d(0) +- 0.5 h (and the file's x0)
     range_seconds: float = 10.0     # the ranges run of the preset
     seed: int = 0
@@ -119,7 +121,7 @@ def _check(start, label, dt, t_final):
     return results
 
 
-def _ranges(start, label, directions, dt, seconds, halves, clock=time.perf_counter, compute="jax"):
+def _ranges(start, label, directions, dt, seconds, halves, clock=time.perf_counter, compute="jax", measured=None):
     """Run the start (the preset) for ``seconds`` from the file's x0 in each direction and widen each
     fuzzy interval to hold what the runs that track visited after 1 s (10 % margin): bounded, with
     the error of each state after 1 s within its domain's half-width, twice ``halves`` (the plant's
@@ -127,7 +129,9 @@ def _ranges(start, label, directions, dt, seconds, halves, clock=time.perf_count
     facts)``; the facts hold the measured ``per_sample_s`` (the first run again, compiled) and
     ``compile_s`` (its first run's wall less that) that :class:`~.plan.Plan` plans the budget with,
     on the engine the design runs on (``compute``: ``"jax"`` or ``"c"``, the C engine's
-    :func:`~fuzzadapt.export.engine.simulate_c`, its build counted as the compilation)."""
+    :func:`~fuzzadapt.export.engine.simulate_c`, its build counted as the compilation).
+    ``measured(per_sample_s, compile_s)`` is called as soon as the first direction's two runs give
+    them, before the other directions run (where a budget too short is refused: issue 34)."""
     from ..config import build, parse_scenario
     from ..config.paths import set_path
     from ..config.scenario import schema_allows
@@ -137,13 +141,21 @@ def _ranges(start, label, directions, dt, seconds, halves, clock=time.perf_count
     if compute == "c":
         from ..export.engine import simulate_c as simulate
 
-    xs, vs, runs, first = [], [], [], None
+    xs, vs, runs, costs = [], [], [], None
     for d in directions:
         data = set_path(start, "plant.direction", d, create=schema_allows(start))
         loop, x0 = build(parse_scenario(data, label))
         began = clock()
         res = simulate(loop, x0, t_final=seconds, dt=dt, progress=False)
-        first = first or (loop, x0, clock() - began, float(res.t[-1]) if len(res.t) else 0.0)
+        if costs is None:  # the first run once more, compiled: the cost of a sample and of a compilation
+            wall = clock() - began
+            began = clock()
+            again = simulate(loop, x0, t_final=seconds, dt=dt, progress=False)
+            compiled = clock() - began
+            reached = float(again.t[-1]) if len(again.t) else (float(res.t[-1]) if len(res.t) else 0.0)
+            costs = {"per_sample_s": compiled / (max(reached, dt) / dt), "compile_s": max(wall - compiled, 0.0)}
+            if measured is not None:
+                measured(**costs)
         run = {"direction": d, "success": bool(res.success), "message": res.message}
         if res.success:
             t = np.asarray(res.t)
@@ -158,14 +170,7 @@ def _ranges(start, label, directions, dt, seconds, halves, clock=time.perf_count
                 xs.append(np.asarray(res.x)[late])
                 vs.append(np.asarray(res.v)[late])
         runs.append(run)
-    # the first run once more, compiled: the cost of a sample and of a compilation (design.plan)
-    loop, x0, wall, reached = first
-    began = clock()
-    again = simulate(loop, x0, t_final=seconds, dt=dt, progress=False)
-    compiled = clock() - began
-    samples = max(float(again.t[-1]) if len(again.t) else reached, dt) / dt
-    facts = {"runs": runs, "seconds": seconds, "widened": [], "per_sample_s": compiled / samples,
-             "compile_s": max(wall - compiled, 0.0)}
+    facts = {"runs": runs, "seconds": seconds, "widened": []} | costs
     if not xs:
         return start, facts
     X, V = np.vstack(xs), np.vstack(vs)
@@ -192,6 +197,20 @@ def _ranges(start, label, directions, dt, seconds, halves, clock=time.perf_count
     facts["seen_v"] = [[float(V[:, k].min()), float(V[:, k].max())] for k in range(V.shape[1])]
     controller = dict(start["controller"]) | {"fuzzy": fuzzy}
     return start | {"controller": controller}, facts
+
+
+def _less_accurate(tuned, preset, ratio):
+    """Where the tuned candidate's late max |e| median exceeds ``ratio`` times the preset's, in any
+    sign pattern of D or pooled: the text that says so (the search trades the error against the
+    actuator's terms; a design must not give up the preset's accuracy beyond ``ratio``), else ""."""
+    groups = [("all", tuned, preset)] + [(d, g, preset["by_direction"].get(d)) for d, g in tuned["by_direction"].items()]
+    for name, a, b in groups:
+        if b is None or a["median_max_e"] is None or b["median_max_e"] is None:
+            continue
+        if a["median_max_e"] > ratio * b["median_max_e"]:
+            where = "pooled" if name == "all" else name
+            return f"late max abs(e) median {a['median_max_e']:.3g} against {b['median_max_e']:.3g}, {where}"
+    return ""
 
 
 def structure_facts(tables, label):
@@ -256,6 +275,8 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
     compiled C engine, ``--engine c``; the plan measured on it).
     Raises :class:`ConfigError` on bad input (before anything runs), :class:`DesignRejected` when
     the plant fails the check, :class:`NoCandidatePasses` when no candidate passes validation.
+    ``progress(text)`` is told each phase as it starts or ends, with the time spent and an estimate
+    of the time left (the command writes it to stderr).
     """
     from ..campaign.engines import check_compute, make_engine
     from ..config import scenario_data
@@ -277,7 +298,7 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
     for name in compare:
         data, clabel = scenario_data(name)
         compared.append((str(name), _with_sim(data, dt, s.validate_horizon), clabel))
-    preset = pf.preset or preset_for_dt(dt)
+    preset = pf.preset or preset_for(dt, pf.tables)
     scales = plant_scales(_with_sim(pf.tables, dt, s.validate_horizon), pf.label, dt=dt)
     start = _resolved(pf, preset, dt, s.validate_horizon, scales)
     given = parse_directions(directions, scales.p)
@@ -288,27 +309,47 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
     n_train = len(directions) * train_samples
     check_budget(budget_s, n_train, s.train_horizon, dt)
     check = _check(start, pf.label, dt, s.validate_horizon)
+    # the budget is the whole command's: planned from the first measured run, before anything else runs
+    parallel = 1 if batch is not None else max(int(workers or 1), 1)
+    configs_n = 3 + len(compared)  # the tuned candidate, the preset, the paper's laws, each --compare
+    n_held_out = len(directions) * validate_samples
+
+    def plan_for(per_sample_s, compile_s, ranges_left=0):
+        plan = Plan(per_sample_s, compile_s, parallel, dt, len(directions), across_horizons=compute == "c")
+        planned = {"start_s": plan.start_s(n_train, s.train_horizon),
+                   "generation_s": plan.generation_s(n_train, s.train_horizon, len(directions), s.validate_horizon),
+                   "validation_s": plan.validation_s(configs_n, n_held_out, s.validate_horizon)}
+        # spent so far, and the ranges runs of the patterns still to come (a compilation and a run each)
+        planned["spent_s"] = clock() - began + ranges_left * (compile_s + s.range_seconds / dt * per_sample_s)
+        return plan, planned
+
+    def measured(per_sample_s, compile_s):  # a budget too short is refused within seconds (issue 34)
+        why = refusal(budget_s, **plan_for(per_sample_s, compile_s, len(directions) - 1)[1], engine=compute)
+        if why is not None:
+            raise ConfigError(why)
+
     start, ranges = _ranges(start, pf.label, directions, dt, s.range_seconds, scales.halves, clock=clock,
-                            compute=compute)
+                            compute=compute, measured=measured)
     paper = _resolved(pf, "paper", dt, s.validate_horizon, scales)
+    if "estimator" in start and "estimator" not in paper:  # a rig: the paper's laws read the preset's estimate
+        paper = paper | {"estimator": start["estimator"], "measurement": start["measurement"]}
     params = tuned_params(start, pf.explicit_controller)
     boxes = _x0_boxes(start, scales, s.x0_spread) | pf.ranges
     train_values = draw_conditions(directions, boxes, train_samples, s.seed)
     held_out = draw_conditions(directions, boxes, validate_samples, s.seed + 1000)
     p = scales.p
-    # the budget is the whole command's: planned from the measured runs before the training runs start
-    parallel = 1 if batch is not None else max(int(workers or 1), 1)
-    plan = Plan(ranges["per_sample_s"], ranges["compile_s"], parallel, dt, len(directions),
-                across_horizons=compute == "c")
-    configs_n = 3 + len(compared)  # the tuned candidate, the preset, the paper's laws, each --compare
+    plan, planned = plan_for(ranges["per_sample_s"], ranges["compile_s"])
     screen_values = train_values[::train_samples]  # the long-run screen: one draw per sign pattern
-    planned = {"start_s": plan.start_s(n_train, s.train_horizon),
-               "generation_s": plan.generation_s(n_train, s.train_horizon, len(screen_values), s.validate_horizon),
-               "validation_s": plan.validation_s(configs_n, len(held_out), s.validate_horizon)}
-    planned["spent_s"] = clock() - began
-    why = refusal(budget_s, **planned)
+    why = refusal(budget_s, **planned, engine=compute)
     if why is not None:
         raise ConfigError(why)
+
+    def say(text):
+        if progress is not None:
+            progress(f"design [{clock() - began:5.0f} s of {budget_s:g}]: {text}")
+
+    say(f"planned: the preset's training runs ~{planned['start_s']:.0f} s, a generation ~{planned['generation_s']:.0f} "
+        f"s, the validation ~{planned['validation_s']:.0f} s; about {budget_s - (clock() - began):.0f} s left")
     engine = make_engine(workers, batch, compute=compute)
     try:
         t_clock = clock()
@@ -337,9 +378,17 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
                               f"{generation:.0f} s, the validation about {validation_s:.0f} s, and "
                               f"{max(room, 0):.0f} s of the budget are left for the search; give --budget "
                               f"{(clock() - began + generation + validation_s) * 1.1:.0f}s or more")
+        say(f"the preset's {len(train_values)} training runs took {start_s:.0f} s; the search runs until "
+            f"{deadline - began:.0f} s (a generation ~{generation:.0f} s), the validation ~{validation_s:.0f} s after it")
+
+        def generation_done(k, best, seconds):
+            say(f"generation {k} in {seconds:.0f} s, best cost {'-' if best is None else f'{best:.4g}'}; about "
+                f"{max(deadline - clock(), 0) + validation_s:.0f} s left")
+
         long_runs = _conditions(start, pf.label, screen_values, s.validate_horizon, dt, s.late)
         search = run_search(engine, screen, objective, params, deadline, seed=s.seed, clock=clock,
-                            max_generations=s.max_generations, screen=long_runs) if len(params) >= 2 else None
+                            max_generations=s.max_generations, screen=long_runs,
+                            progress=generation_done) if len(params) >= 2 else None
         tune_s = clock() - t_clock - start_s
         tuned_tables = tuned_values = None
         if search is not None and search.best is not None:
@@ -355,6 +404,8 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
         configs += compared
         validation = {}
         v_clock = clock()
+        say(f"validating {len(configs)} configurations on {len(held_out)} held-out runs of {s.validate_horizon:g} s "
+            f"(~{validation_s:.0f} s)")
         for name, tables, label in configs:
             conds = _conditions(tables, label, held_out, s.validate_horizon, dt, s.late)
             _, rows = _rows(engine, conds, Objective("ise", "mean", False, (), p))
@@ -371,11 +422,19 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
     def at_limit(v):  # the median share of the late window at the actuator's limit, over the bounded runs
         return v["median_sat"] is not None and v["median_sat"] > s.max_limit_share
 
-    for name in [c[0] for c in configs[:2]]:
-        v = validation[name]
-        if v["share"] >= s.min_bounded and not at_limit(v):
-            chosen = name
-            break
+    for name in [c[0] for c in configs[:2]]:  # the search's own cost on the held-out runs, median over the bounded
+        costs = [float(objective.run_cost(r)) for r in validation[name]["rows"] if r["success"]]
+        costs = [c for c in costs if math.isfinite(c)]
+        validation[name]["median_cost"] = float(np.median(costs)) if costs else None
+    passing = [c[0] for c in configs[:2] if validation[c[0]]["share"] >= s.min_bounded and not at_limit(validation[c[0]])]
+    if len(passing) == 2 and tuned_tables is not None:  # the tuned candidate may not give up the preset's accuracy
+        worse = _less_accurate(validation[configs[0][0]], validation[configs[1][0]], s.max_error_ratio)
+        if worse:
+            passing = passing[1:]
+            validation[configs[0][0]]["less_accurate"] = worse
+    if passing:  # of the tuned candidate and the preset, the one that passes with the lower held-out cost
+        chosen = min(passing, key=lambda n: (validation[n]["median_cost"] is None,
+                                             validation[n]["median_cost"] or 0.0, passing.index(n)))
     if chosen is None:
         worst = validation[configs[0][0]]
         others = "".join(f", {n} {validation[n]['bounded']} of {validation[n]['runs']}" for n, _, _ in configs[1:2])
@@ -384,11 +443,21 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
         reason = (f"no candidate passes validation: {configs[0][0]} kept {worst['bounded']} of {worst['runs']} "
                   f"held-out runs bounded over {s.validate_horizon:g} s{others} (needs {s.min_bounded:.0%}){limit}"
                   + (f"; first failure: {worst['first_failure']}" if worst["first_failure"] else ""))
-    elif chosen.startswith("preset"):
-        reason = ("the tuned candidate failed validation; the preset passed" if tuned_tables is not None
-                  else "no tuned candidate succeeded in training; the preset passed")
     else:
-        reason = "the tuned candidate passed validation"
+        names = [c[0] for c in configs[:2]]
+        held = ", ".join(f"{n} {validation[n]['median_cost']:.4g}" for n in names
+                         if validation[n]["median_cost"] is not None)
+        worse = validation[names[0]].get("less_accurate")
+        if len(passing) == 2:
+            reason = (f"both passed validation; the lower median of the search's cost on the held-out runs ({held})")
+        elif worse:
+            reason = (f"the tuned candidate kept its runs bounded but tracks more than {s.max_error_ratio:g}x worse than "
+                      f"the preset ({worse}); the preset passed")
+        elif chosen.startswith("preset"):
+            reason = ("the tuned candidate failed validation; the preset passed" if tuned_tables is not None
+                      else "no tuned candidate succeeded in training; the preset passed")
+        else:
+            reason = "the tuned candidate passed validation; the preset did not"
     train = {"n_runs": len(train_values), "horizon": s.train_horizon, "boxes": boxes, "cost": cost,
              "max_v": max_v, "start": summarise_rows(start_rows), "start_s": start_s,
              "start_cost": start_verdict.value if start_verdict.ok else None}

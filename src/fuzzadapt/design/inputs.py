@@ -12,7 +12,7 @@ import re
 from ..errors import ConfigError
 
 __all__ = ["parse_budget", "check_dt", "parse_directions", "PlantFile", "read_plant_file", "param_ranges",
-           "preset_for_dt", "design_directions", "DEFAULT_DT", "DEFAULT_BUDGET_S"]
+           "preset_for", "design_directions", "DEFAULT_DT", "DEFAULT_BUDGET_S"]
 
 DEFAULT_DT = 1.0e-3
 DEFAULT_BUDGET_S = 180.0
@@ -70,10 +70,21 @@ def check_dt(dt):
     return float(dt)
 
 
-def preset_for_dt(dt):
-    """The preset a design starts from at sample period ``dt``: ``robust`` for 10 kHz and faster
-    (dt <= 3e-4 s), ``robust-1khz`` otherwise (docs/robustness.md measured both)."""
-    return "robust" if dt <= 3e-4 else "robust-1khz"
+def preset_for(dt, tables):
+    """The preset a design starts from at sample period ``dt`` on the plant file's ``tables``
+    (issue 34): ``robust`` for 10 kHz and faster (dt <= 3e-4 s: docs/robustness.md), else the 1 kHz
+    recommendation for what the file says of the rig: ``rig-1khz`` where ``[measurement] measure =
+    "outputs"`` (positions only), ``smooth-1khz`` (the law gentle on the actuator, limit-aware at
+    the limit) where ``[conditions] u_max`` bounds the actuator, ``recommended-1khz`` otherwise.
+    Each of the three searches every sign pattern of D (hysteresis switching per channel)."""
+    if dt <= 3e-4:
+        return "robust"
+    measurement = tables.get("measurement") or {}
+    if measurement.get("measure") == "outputs":
+        return "rig-1khz"
+    if (tables.get("conditions") or {}).get("u_max") is not None:
+        return "smooth-1khz"
+    return "recommended-1khz"
 
 
 @dataclasses.dataclass(frozen=True)

@@ -67,15 +67,18 @@ class Plan:
         return self.runs_s(configs * n_held_out, horizon, max(others, 1) * self.patterns)
 
 
-def refusal(budget_s, spent_s, start_s, generation_s, validation_s):
-    """The ``--budget`` error text when ``spent_s`` plus the three phases exceed the budget, else None."""
+def refusal(budget_s, spent_s, start_s, generation_s, validation_s, engine="jax"):
+    """The ``--budget`` error text when ``spent_s`` plus the three phases exceed the budget, else None
+    (on the JAX ``engine`` it offers the C engine too)."""
     need = spent_s + start_s + generation_s + validation_s
     if need <= budget_s:
         return None
     return (f"--budget: {budget_s:g} s cannot hold this design: measured here, the preset's training runs need about "
             f"{start_s:.0f} s, one generation of the search {generation_s:.0f} s and the validation {validation_s:.0f} s "
             f"({need:.0f} s with the {spent_s:.0f} s spent so far). Give --budget {_minutes(need * 1.1)} or more (the "
-            f"generations after the first use what is left), or --quick for a first look on a few short runs")
+            f"generations after the first use what is left)"
+            + (", --engine c (the loop compiled to C: several times less a sample, docs/campaigns.md)"
+               if engine == "jax" else "") + ", or --quick for a first look on a few short runs")
 
 
 def _minutes(seconds):

@@ -173,7 +173,7 @@ class Budgeted:
 
 
 def run_search(engine, conditions, objective, params, deadline, *, seed=0, clock=time.perf_counter,
-               max_generations=None, screen=None):
+               max_generations=None, screen=None, progress=None):
     """CMA-ES from the start (every factor 1) until the next generation would end after
     ``deadline`` (a ``clock()`` time) or ``max_generations`` ran. Returns :class:`Budgeted`, its
     ``best`` the values (``{path: value}``) of the best candidate.
@@ -181,7 +181,9 @@ def run_search(engine, conditions, objective, params, deadline, *, seed=0, clock
     ``screen`` (conditions of long runs, e.g. one draw per sign pattern over the validation's
     horizon): each generation's best candidate is also run there, and where one of those runs
     diverges its verdict becomes a failure before CMA-ES and the choice of the best see it (issue
-    34: a relative-degree-4 loop that diverges only after 85 s passes every 20 s training run)."""
+    34: a relative-degree-4 loop that diverges only after 85 s passes every 20 s training run).
+    ``progress(generation, best_value, seconds)`` is called after each generation (its number from
+    1, the best cost so far or None, the generation's wall time)."""
     from ..tune.cma import run_cmaes
     from ..tune.evaluate import judge_candidates
     from ..tune.objective import Objective
@@ -220,6 +222,9 @@ def run_search(engine, conditions, objective, params, deadline, *, seed=0, clock
         verdicts = {key: verdict for key, verdict, _ in judge_candidates(engine, conditions, objective, keyed)}
         yield from screened(keyed, verdicts).items()
         times.append(clock() - began)
+        if progress is not None:
+            ok = [t.value for t in store.trials if t.value is not None]
+            progress(len(times), min(ok) if ok else None, times[-1])
 
     stopped = "the trial limit"
     try:

@@ -357,7 +357,8 @@ def run_figure(result, scenario, span=None, dpi=DEFAULT_DPI, reduce=True):
     largest over each record interval); v commanded and u delivered (after the actuator) as the
     mean line with the min-max band over every sample, u on a right axis of its own where the two
     differ in scale by more than :data:`APART` (a command the actuator clips); and, for a controller with a Nussbaum gain,
-    zeta and N(zeta) in a last row. Units from the scenario's ``[units]``; legends outside the data.
+    zeta and N(zeta) in a last row (a direction searched per channel: each channel's switched gain
+    N_i and robust gain k0_i instead, zeta being no part of that search). Units from the scenario's ``[units]``; legends outside the data.
     ``span`` ``(t0, t1)``: draw that time span only. Each series is drawn reduced to its axes' pixel
     columns at ``dpi`` (:func:`pixel_envelope`, :func:`band_envelope`: its picture, at a cost that
     does not grow with the run's length; :func:`save_figure` refines it for a file of more dots per
@@ -404,7 +405,23 @@ def run_figure(result, scenario, span=None, dpi=DEFAULT_DPI, reduce=True):
         else:
             _band(ax, t, result, "u", i, every, "-", f"u{i + 1} delivered", "C2")
         ax.set_ylabel(f"input {i + 1}{unit}" + (", v commanded" if ax in twins else ""))
-    if nussbaum:
+    if nussbaum and np.ndim(result.N) == 2:
+        # a direction searched per channel (hysteresis switching): a gain N_i per channel, no zeta
+        ax = axes[p][0]
+        for i in range(p):
+            _line(ax, t, result.N[every, i], ("-", "--", ":")[i % 3], color=f"C{i}", lw=1.2,
+                  label=f"N{i + 1} (channel {i + 1})")  # dashed after the first: equal gains stay visible
+        ax.set_ylabel("switched gain N_i")
+        ax = axes[p][1]
+        k0 = result.signals.get("k0")
+        if k0 is not None and np.ndim(k0) == 2:
+            for i in range(p):
+                _line(ax, t, k0[every, i], ("-", "--", ":")[i % 3], color=f"C{i}", lw=1.2, label=f"k0{i + 1}")
+            ax.set_ylabel("robust gain k0_i")
+        else:
+            ax.axis("off")
+        axes[p][2].axis("off")
+    elif nussbaum:
         ax = axes[p][0]
         _line(ax, t, result.zeta[every], color="C4", lw=1.2, label="zeta")
         ax.set_ylabel("zeta")
