@@ -336,6 +336,7 @@ def test_design_refuses_a_plant_that_fails_lemma_1(tmp_path, run_cli):
     (["--docs", "small.toml"], "has no generated region `design-small`"),
     (["--directions", "+1,-1"], "--directions: '+1,-1' has 2 signs; the plant has 1 input "),
     (["--directions", "up"], "--directions: expected +1, -1"),
+    (["--held-out", "0"], "--held-out: must be a whole number of draws >= 1, got 0"),
 ])
 def test_design_bad_options_exit_2_naming_them(tmp_path, run_cli, args, words):
     plant = _write(tmp_path / "small.toml", SMALL.format(gain="2.0"))
@@ -471,6 +472,7 @@ def test_a_budget_that_cannot_hold_the_design_is_refused_before_the_training_run
     assert "--budget: 30 s cannot hold this design: measured here, the preset's training runs need about" in r.stderr
     assert "one generation of the search" in r.stderr and "Give --budget" in r.stderr
     assert len(runs) == 2  # the first direction's run and its compiled repeat, nothing else
+    assert "--engine c" in r.stderr  # the JAX engine's refusal offers the C engine
     assert not (tmp_path / "out").exists()
 
 
@@ -488,6 +490,22 @@ def test_a_tuned_candidate_that_gives_up_the_preset_s_accuracy_in_one_pattern_is
     assert "pooled" in _less_accurate(summary(2.5e-3, I=1.0e-3, minus=1.0e-3), preset, 2.0)
     assert _less_accurate(summary(1.5e-3, I=1.0e-3, minus=3.0e-3), preset, 2.0).endswith("0.003 against 0.001, minus")
     assert _less_accurate(summary(None, I=None), preset, 2.0) == ""  # nothing bounded: not judged here
+
+
+def test_the_plan_offers_the_held_out_draws_that_fit():
+    """A refused budget offers ``--held-out N``: the most draws, a multiple of the sign patterns,
+    whose validation (every configuration on each, plus its compilations) fits in the room left."""
+    from fuzzadapt.design.plan import Plan, refusal
+
+    plan = Plan(per_sample_s=1e-6, compile_s=2.0, parallel=2, dt=1e-3, patterns=4, across_horizons=True)
+    # a draw: 3 configurations x 120 000 samples x 1 us / 2 workers = 0.18 s; the compilations (one
+    # configuration new besides the tuned and the preset) 4 x 2 s = 8 s
+    assert plan.validation_s(3, 0, 120.0) == 8.0 and plan.runs_s(3, 120.0) == 0.18
+    assert plan.held_out_that_fit(8.0 + 0.18 * 13.5, 3, 120.0) == 12  # 13 draws fit: 12 of 4 patterns
+    assert plan.held_out_that_fit(8.0 + 0.18 * 3.9, 3, 120.0) == 0  # not one per pattern
+    text = refusal(10.0, 1.0, 2.0, 3.0, 20.0, engine="c", held_out=(12, 64))
+    assert "--held-out 12 (a validation on 12 held-out draws instead of 64" in text and "--engine c" not in text
+    assert "--held-out" not in refusal(10.0, 1.0, 2.0, 3.0, 20.0, held_out=(0, 64))
 
 
 def test_validation_summary_reports_the_share_at_the_actuator_s_limit():

@@ -238,12 +238,17 @@ def test_the_engineer_figure_gives_u_its_own_axis_where_v_dwarfs_it():
         result = simulate(loop, x0, t_final=0.5, dt=1e-3, progress=False)
         fig = run_figure(result, scenario)
         twins = [ax for ax in fig.axes if "delivered" in ax.get_ylabel()]
-        return result, twins
+        return result, twins, fig
 
-    result, twins = input_axes(("conditions.u_max=[2,2]",))
+    result, twins, _ = input_axes(("conditions.u_max=[2,2]",))
     assert np.max(np.abs(result.signals["v_max"])) > 5 * 2.0 and len(twins) == 2
-    _, twins = input_axes(())
+    _, twins, fig = input_axes(())
     assert twins == []  # u and v alike in scale: one axis
+    # and v drawn over u there: the dead-zone's u = 2 (v - 3) has the wider band and hid v's
+    ax = next(a for a in fig.axes if a.get_ylabel() == "input 1")
+    z = {artist.get_label(): artist.get_zorder() for artist in list(ax.lines) + list(ax.collections)}
+    assert min(z["v1 commanded: min-max of every sample"], z["v1 commanded: mean per interval"]) > max(
+        z["u1 delivered: min-max of every sample"], z["u1 delivered: mean per interval"])
 
 
 def test_the_engineer_figure_shows_a_gain_per_channel_for_a_direction_searched_per_channel():

@@ -284,13 +284,15 @@ def tune(spec, out, trials, method, workers, batch, dask, storage, quick, force,
 @click.option("--workers", type=int, default=2, show_default=True, help="Processes of the campaign engine.")
 @click.option("--batch", type=int, default=None, help="vmap B runs of one structure at a time instead.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the draws and of CMA-ES.")
+@click.option("--held-out", type=int, default=None, metavar="N",
+              help="Validate on N held-out draws (split over the sign patterns; default 64).")
 @click.option("--quick", is_flag=True, help="A few short runs and one generation: a first look (and the tests).")
 @click.option("--force", is_flag=True, help="Replace an earlier designed.toml / design.md in --out.")
 @click.option("--engine", type=click.Choice(["jax", "c"]), default="jax", show_default=True,
               help="The simulation engine of every run: JAX, or the closed loop compiled to C (needs a C compiler; "
                    "the budget is planned on it).")
 @_bad_input
-def design(plant, dt, budget, out, docs, compare, directions, workers, batch, seed, quick, force, engine):
+def design(plant, dt, budget, out, docs, compare, directions, workers, batch, seed, held_out, quick, force, engine):
     """Design controller 1 for PLANT (a scenario file; [controller] may be left out): check, ranges,
     preset, CMA-ES tuning within the budget, validation on held-out draws (docs/design.md). Exit 1
     when the plant fails the check or no candidate passes validation."""
@@ -298,7 +300,8 @@ def design(plant, dt, budget, out, docs, compare, directions, workers, batch, se
 
     _exit(design_command(plant, dt=dt, budget=budget, out=out, docs=docs, workers=workers, batch=batch,
                          compare=compare, directions=directions, force=force, quick=quick, seed=seed,
-                         echo=click.echo, engine=engine, progress=lambda text: click.echo(text, err=True)))
+                         echo=click.echo, engine=engine, progress=lambda text: click.echo(text, err=True),
+                         held_out=held_out))
 
 
 @cli.command()

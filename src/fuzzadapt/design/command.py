@@ -15,10 +15,12 @@ QUICK = dict(train_runs=2, train_horizon=3.0, validate_runs=2, validate_horizon=
 
 
 def design_command(plant, *, dt, budget, out, docs=None, workers=2, batch=None, compare=(), directions=(),
-                   force=False, quick=False, seed=0, echo=print, engine="jax", progress=None):
+                   force=False, quick=False, seed=0, echo=print, engine="jax", progress=None, held_out=None):
     """Run the design and write its outputs; returns the exit code (0, or 1 when the plant fails the
     check or no candidate passes validation; bad input raises :class:`ConfigError`). ``progress``:
-    what the design says of each phase and the time left (the CLI writes it to stderr)."""
+    what the design says of each phase and the time left (the CLI writes it to stderr); ``held_out``:
+    the validation's draws (``--held-out``, default :class:`~.core.Settings`' 64, split over the
+    sign patterns)."""
     import dataclasses
 
     from ..io import write_text
@@ -38,6 +40,10 @@ def design_command(plant, *, dt, budget, out, docs=None, workers=2, batch=None, 
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ConfigError(f"--seed: must be a whole number >= 0, got {seed!r}")
     settings = dataclasses.replace(Settings(**(QUICK if quick else {})), seed=seed)
+    if held_out is not None:
+        if isinstance(held_out, bool) or not isinstance(held_out, int) or held_out < 1:
+            raise ConfigError(f"--held-out: must be a whole number of draws >= 1, got {held_out!r}")
+        settings = dataclasses.replace(settings, validate_runs=held_out)
     started = now()
     try:
         result = design(plant, dt=dt, budget=budget, settings=settings, workers=workers, batch=batch, compare=compare,

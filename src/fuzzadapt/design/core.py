@@ -323,10 +323,15 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
         planned["spent_s"] = clock() - began + ranges_left * (compile_s + s.range_seconds / dt * per_sample_s)
         return plan, planned
 
-    def measured(per_sample_s, compile_s):  # a budget too short is refused within seconds (issue 34)
-        why = refusal(budget_s, **plan_for(per_sample_s, compile_s, len(directions) - 1)[1], engine=compute)
+    def refuse(plan, planned):  # with the held-out draws that would fit, where fewer would
+        room = budget_s - planned["spent_s"] - planned["start_s"] - planned["generation_s"]
+        fit = plan.held_out_that_fit(room / VALIDATION_MARGIN, configs_n, s.validate_horizon)
+        why = refusal(budget_s, **planned, engine=compute, held_out=(fit, n_held_out))
         if why is not None:
             raise ConfigError(why)
+
+    def measured(per_sample_s, compile_s):  # a budget too short is refused within seconds (issue 34)
+        refuse(*plan_for(per_sample_s, compile_s, len(directions) - 1))
 
     start, ranges = _ranges(start, pf.label, directions, dt, s.range_seconds, scales.halves, clock=clock,
                             compute=compute, measured=measured)
@@ -340,9 +345,7 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
     p = scales.p
     plan, planned = plan_for(ranges["per_sample_s"], ranges["compile_s"])
     screen_values = train_values[::train_samples]  # the long-run screen: one draw per sign pattern
-    why = refusal(budget_s, **planned, engine=compute)
-    if why is not None:
-        raise ConfigError(why)
+    refuse(plan, planned)
 
     def say(text):
         if progress is not None:

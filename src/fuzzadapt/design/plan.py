@@ -59,6 +59,14 @@ class Plan:
         ``screen_runs`` runs of ``screen_horizon`` s (:func:`~.search.run_search`)."""
         return self.runs_s(POPULATION * n_train, horizon) + self.runs_s(screen_runs, screen_horizon)
 
+    def held_out_that_fit(self, room_s, configs, horizon):
+        """The held-out draws (a multiple of :attr:`patterns`, at least one per pattern) whose
+        validation fits in ``room_s`` with its compilations, or 0 when not even one per pattern does."""
+        builds = self.validation_s(configs, 0, horizon)  # the compilations alone
+        per_draw = self.runs_s(configs, horizon)
+        n = int(max(room_s - builds, 0.0) // per_draw) if per_draw > 0 else 0
+        return n // self.patterns * self.patterns
+
     def validation_s(self, configs, n_held_out, horizon):
         """Every configuration on every held-out run. The tuned candidate and the preset are one
         structure: it compiles again per pattern for the validation's horizon unless a compilation
@@ -67,18 +75,23 @@ class Plan:
         return self.runs_s(configs * n_held_out, horizon, max(others, 1) * self.patterns)
 
 
-def refusal(budget_s, spent_s, start_s, generation_s, validation_s, engine="jax"):
+def refusal(budget_s, spent_s, start_s, generation_s, validation_s, engine="jax", held_out=None):
     """The ``--budget`` error text when ``spent_s`` plus the three phases exceed the budget, else None
-    (on the JAX ``engine`` it offers the C engine too)."""
+    (on the JAX ``engine`` it offers the C engine too; ``held_out``: ``(draws that fit, draws
+    planned)``, offered as ``--held-out`` where fewer draws would fit)."""
     need = spent_s + start_s + generation_s + validation_s
     if need <= budget_s:
         return None
+    fewer = ""
+    if held_out is not None and 0 < held_out[0] < held_out[1]:
+        fewer = (f", --held-out {held_out[0]} (a validation on {held_out[0]} held-out draws instead of "
+                 f"{held_out[1]} fits this budget)")
     return (f"--budget: {budget_s:g} s cannot hold this design: measured here, the preset's training runs need about "
             f"{start_s:.0f} s, one generation of the search {generation_s:.0f} s and the validation {validation_s:.0f} s "
             f"({need:.0f} s with the {spent_s:.0f} s spent so far). Give --budget {_minutes(need * 1.1)} or more (the "
             f"generations after the first use what is left)"
             + (", --engine c (the loop compiled to C: several times less a sample, docs/campaigns.md)"
-               if engine == "jax" else "") + ", or --quick for a first look on a few short runs")
+               if engine == "jax" else "") + fewer + ", or --quick for a first look on a few short runs")
 
 
 def _minutes(seconds):

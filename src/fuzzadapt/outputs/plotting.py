@@ -307,18 +307,22 @@ def paper_figure(result, title="", zoom_from=0.5, span=None, dpi=DEFAULT_DPI, re
     return fig
 
 
-def _band(ax, t, result, name, i, mask, style, label, color):
+def _band(ax, t, result, name, i, mask, style, label, color, zorder=None):
     """The mean of signal ``name`` (v or u) over each record interval as a line, and its min-max
     over every sample of the interval as a band; the record's own value where there are no bands.
-    Both reduced to the axes' pixel columns where the figure is (:func:`band_envelope`)."""
+    Both reduced to the axes' pixel columns where the figure is (:func:`band_envelope`). ``zorder``:
+    the band's (its line half a step above), where another signal shares the axes."""
     sig = result.signals
+    over = {} if zorder is None else {"zorder": zorder + 0.5}
     if f"{name}_mean" not in sig:
-        _line(ax, t, getattr(result, name)[mask, i], style, lw=1.0, color=color, label=label)
+        _line(ax, t, getattr(result, name)[mask, i], style, lw=1.0, color=color, label=label, **over)
         return
     # not antialiased: a band that changes from one interval to the next would draw as faint stripes
     _fill(ax, t, sig[f"{name}_min"][mask, i], sig[f"{name}_max"][mask, i], color=color, alpha=0.3, lw=0,
-          step="post", antialiased=False, label=f"{label}: min-max of every sample")
-    _line(ax, t, sig[f"{name}_mean"][mask, i], style, lw=1.0, color=color, label=f"{label}: mean per interval")
+          step="post", antialiased=False, label=f"{label}: min-max of every sample",
+          **({} if zorder is None else {"zorder": zorder}))
+    _line(ax, t, sig[f"{name}_mean"][mask, i], style, lw=1.0, color=color, label=f"{label}: mean per interval",
+          **over)
 
 
 #: v and u share an axis unless the larger one's range over the drawn span is this many times the other's
@@ -356,7 +360,8 @@ def run_figure(result, scenario, span=None, dpi=DEFAULT_DPI, reduce=True):
     """The figure an engineer reads: per output (a row), y and y_d; |e| on a log axis (the
     largest over each record interval); v commanded and u delivered (after the actuator) as the
     mean line with the min-max band over every sample, u on a right axis of its own where the two
-    differ in scale by more than :data:`APART` (a command the actuator clips); and, for a controller with a Nussbaum gain,
+    differ in scale by more than :data:`APART` (a command the actuator clips), else v drawn over u
+    (a dead-zone's u has the wider band); and, for a controller with a Nussbaum gain,
     zeta and N(zeta) in a last row (a direction searched per channel: each channel's switched gain
     N_i and robust gain k0_i instead, zeta being no part of that search). Units from the scenario's ``[units]``; legends outside the data.
     ``span`` ``(t0, t1)``: draw that time span only. Each series is drawn reduced to its axes' pixel
@@ -390,10 +395,12 @@ def run_figure(result, scenario, span=None, dpi=DEFAULT_DPI, reduce=True):
         _line(ax, t, np.where(worst > 0, worst, np.nan), color="C3", lw=1.0, label=f"|e{i + 1}| (max per interval)")
         ax.set_ylabel(f"|e{i + 1}|{_unit(units, 'states', state)}")
         ax = axes[i][2]
-        _band(ax, t, result, "v", i, every, "-", f"v{i + 1} commanded", "C0")
+        apart = _apart(result, "v", "u", i, every)
+        # on a shared axis v is drawn over u: a dead-zone's u (2 (v - 3) on the robot) covers v's band
+        _band(ax, t, result, "v", i, every, "-", f"v{i + 1} commanded", "C0", zorder=None if apart else 3)
         unit = _unit(units, "inputs", i)
         ax.set_ylabel(f"input {i + 1}{unit}")
-        if _apart(result, "v", "u", i, every):
+        if apart:
             # v far larger than u (a command the actuator clips): u on its own axis, or it draws flat
             twin = ax.twinx()
             _band(twin, t, result, "u", i, every, "-", f"u{i + 1} delivered (right axis)", "C2")
