@@ -506,6 +506,23 @@ def test_the_plan_offers_the_held_out_draws_that_fit():
     text = refusal(10.0, 1.0, 2.0, 3.0, 20.0, engine="c", held_out=(12, 64))
     assert "--held-out 12 (a validation on 12 held-out draws instead of 64" in text and "--engine c" not in text
     assert "--held-out" not in refusal(10.0, 1.0, 2.0, 3.0, 20.0, held_out=(0, 64))
+    # the design without its search, where it fits with the validation's margin
+    assert "--no-search (the preset validated as it is: about 8 s)" in refusal(10.0, 1.0, 2.0, 3.0, 20.0,
+                                                                               preset_alone=8.0)
+    assert "--no-search" not in refusal(10.0, 1.0, 2.0, 3.0, 20.0, preset_alone=9.0)
+
+
+def test_design_without_search_validates_the_preset_as_it_is(tmp_path, run_cli):
+    """``--no-search``: no training runs and no tuned candidate; the preset and the paper's laws are
+    validated and the preset chosen where it passes; design.md says so."""
+    plant = _write(tmp_path / "small.toml", SMALL.format(gain="2.0"))
+    r = run_cli(["design", str(plant), "--quick", "--no-search", "--workers", "1", "--out", "out"], tmp_path)
+    assert r.returncode == 0, r.stderr + r.stdout
+    assert r.stdout.startswith("preset (recommended-1khz): ") and "generation" not in r.stderr
+    md = (tmp_path / "out" / "design.md").read_text()
+    assert "No search (`--no-search`): the preset was validated as it is" in md and "designed (tuned)" not in md
+    assert "No search (`--no-search`); validation of 2 configurations" in md
+    assert "Chosen: preset (recommended-1khz) (the preset passed (no search: --no-search))" in md
 
 
 def test_validation_summary_reports_the_share_at_the_actuator_s_limit():

@@ -286,13 +286,16 @@ def tune(spec, out, trials, method, workers, batch, dask, storage, quick, force,
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the draws and of CMA-ES.")
 @click.option("--held-out", type=int, default=None, metavar="N",
               help="Validate on N held-out draws (split over the sign patterns; default 64).")
+@click.option("--no-search", "no_search", is_flag=True,
+              help="Validate the preset as it is (and the paper's laws, each --compare), without tuning.")
 @click.option("--quick", is_flag=True, help="A few short runs and one generation: a first look (and the tests).")
 @click.option("--force", is_flag=True, help="Replace an earlier designed.toml / design.md in --out.")
 @click.option("--engine", type=click.Choice(["jax", "c"]), default="jax", show_default=True,
               help="The simulation engine of every run: JAX, or the closed loop compiled to C (needs a C compiler; "
                    "the budget is planned on it).")
 @_bad_input
-def design(plant, dt, budget, out, docs, compare, directions, workers, batch, seed, held_out, quick, force, engine):
+def design(plant, dt, budget, out, docs, compare, directions, workers, batch, seed, held_out, no_search, quick, force,
+           engine):
     """Design controller 1 for PLANT (a scenario file; [controller] may be left out): check, ranges,
     preset, CMA-ES tuning within the budget, validation on held-out draws (docs/design.md). Exit 1
     when the plant fails the check or no candidate passes validation."""
@@ -301,7 +304,7 @@ def design(plant, dt, budget, out, docs, compare, directions, workers, batch, se
     _exit(design_command(plant, dt=dt, budget=budget, out=out, docs=docs, workers=workers, batch=batch,
                          compare=compare, directions=directions, force=force, quick=quick, seed=seed,
                          echo=click.echo, engine=engine, progress=lambda text: click.echo(text, err=True),
-                         held_out=held_out))
+                         held_out=held_out, search=not no_search))
 
 
 @cli.command()

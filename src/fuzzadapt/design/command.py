@@ -15,12 +15,13 @@ QUICK = dict(train_runs=2, train_horizon=3.0, validate_runs=2, validate_horizon=
 
 
 def design_command(plant, *, dt, budget, out, docs=None, workers=2, batch=None, compare=(), directions=(),
-                   force=False, quick=False, seed=0, echo=print, engine="jax", progress=None, held_out=None):
+                   force=False, quick=False, seed=0, echo=print, engine="jax", progress=None, held_out=None,
+                   search=True):
     """Run the design and write its outputs; returns the exit code (0, or 1 when the plant fails the
     check or no candidate passes validation; bad input raises :class:`ConfigError`). ``progress``:
     what the design says of each phase and the time left (the CLI writes it to stderr); ``held_out``:
     the validation's draws (``--held-out``, default :class:`~.core.Settings`' 64, split over the
-    sign patterns)."""
+    sign patterns); ``search`` False (``--no-search``): the preset validated as it is."""
     import dataclasses
 
     from ..io import write_text
@@ -39,7 +40,7 @@ def design_command(plant, *, dt, budget, out, docs=None, workers=2, batch=None, 
         check_regions(docs, [f"design-{scenario_data(str(plant))[0].get('name', 'plant')}"])
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ConfigError(f"--seed: must be a whole number >= 0, got {seed!r}")
-    settings = dataclasses.replace(Settings(**(QUICK if quick else {})), seed=seed)
+    settings = dataclasses.replace(Settings(**(QUICK if quick else {})), seed=seed, search=bool(search))
     if held_out is not None:
         if isinstance(held_out, bool) or not isinstance(held_out, int) or held_out < 1:
             raise ConfigError(f"--held-out: must be a whole number of draws >= 1, got {held_out!r}")

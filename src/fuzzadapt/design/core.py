@@ -60,6 +60,7 @@ class Settings:
     range_seconds: float = 10.0     # the ranges run of the preset
     seed: int = 0
     max_generations: int | None = None
+    search: bool = True             # False (--no-search): the preset validated as it is, no training runs
 
     def per_direction(self, runs, directions):
         """The draws per direction of ``runs`` runs over ``directions`` (at least one each)."""
@@ -306,18 +307,21 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
                            else design_directions(start, pf.label, scales.p))
     train_samples, validate_samples = (s.per_direction(s.train_runs, directions),
                                        s.per_direction(s.validate_runs, directions))
-    n_train = len(directions) * train_samples
-    check_budget(budget_s, n_train, s.train_horizon, dt)
+    n_train = len(directions) * train_samples if s.search else 0
+    if s.search:
+        check_budget(budget_s, n_train, s.train_horizon, dt)
     check = _check(start, pf.label, dt, s.validate_horizon)
     # the budget is the whole command's: planned from the first measured run, before anything else runs
     parallel = 1 if batch is not None else max(int(workers or 1), 1)
-    configs_n = 3 + len(compared)  # the tuned candidate, the preset, the paper's laws, each --compare
+    # the tuned candidate (with a search), the preset, the paper's laws, each --compare
+    configs_n = (3 if s.search else 2) + len(compared)
     n_held_out = len(directions) * validate_samples
 
     def plan_for(per_sample_s, compile_s, ranges_left=0):
         plan = Plan(per_sample_s, compile_s, parallel, dt, len(directions), across_horizons=compute == "c")
-        planned = {"start_s": plan.start_s(n_train, s.train_horizon),
-                   "generation_s": plan.generation_s(n_train, s.train_horizon, len(directions), s.validate_horizon),
+        planned = {"start_s": plan.start_s(n_train, s.train_horizon) if s.search else 0.0,
+                   "generation_s": (plan.generation_s(n_train, s.train_horizon, len(directions), s.validate_horizon)
+                                    if s.search else 0.0),
                    "validation_s": plan.validation_s(configs_n, n_held_out, s.validate_horizon)}
         # spent so far, and the ranges runs of the patterns still to come (a compilation and a run each)
         planned["spent_s"] = clock() - began + ranges_left * (compile_s + s.range_seconds / dt * per_sample_s)
@@ -326,7 +330,9 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
     def refuse(plan, planned):  # with the held-out draws that would fit, where fewer would
         room = budget_s - planned["spent_s"] - planned["start_s"] - planned["generation_s"]
         fit = plan.held_out_that_fit(room / VALIDATION_MARGIN, configs_n, s.validate_horizon)
-        why = refusal(budget_s, **planned, engine=compute, held_out=(fit, n_held_out))
+        alone = (planned["spent_s"] + plan.validation_s(configs_n - 1, n_held_out, s.validate_horizon)
+                 if s.search else None)  # the preset validated without the search
+        why = refusal(budget_s, **planned, engine=compute, held_out=(fit, n_held_out), preset_alone=alone)
         if why is not None:
             raise ConfigError(why)
 
@@ -351,13 +357,15 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
         if progress is not None:
             progress(f"design [{clock() - began:5.0f} s of {budget_s:g}]: {text}")
 
-    say(f"planned: the preset's training runs ~{planned['start_s']:.0f} s, a generation ~{planned['generation_s']:.0f} "
-        f"s, the validation ~{planned['validation_s']:.0f} s; about {budget_s - (clock() - began):.0f} s left")
+    say((f"planned: the preset's training runs ~{planned['start_s']:.0f} s, a generation "
+         f"~{planned['generation_s']:.0f} s, " if s.search else "planned: no search, ")
+        + f"the validation ~{planned['validation_s']:.0f} s; about {budget_s - (clock() - began):.0f} s left")
     engine = make_engine(workers, batch, compute=compute)
     try:
         t_clock = clock()
         screen = _conditions(start, pf.label, train_values, s.train_horizon, dt, s.late / 2)
-        start_verdict, start_rows = _rows(engine, screen, Objective("ise", "mean", False, (), p))
+        start_verdict, start_rows = (_rows(engine, screen, Objective("ise", "mean", False, (), p)) if s.search
+                                     else (None, []))
         start_s = clock() - t_clock
         cost, max_v = cost_of(start_rows)
         # the actuator is judged too: no run may sit at its limit (u_max, rate_max) for more than
@@ -366,23 +374,24 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
         objective = Objective(cost, "mean", True, limits, p)
         # a compiled training run: the fastest of the preset's (each may have compiled: a structure
         # per sign pattern of D, each new to its worker), or the plan's, whichever is less
-        per_run = min(float(min(r["wall_s"] for r in start_rows)),
-                      plan.per_sample_s * s.train_horizon / dt)
+        per_run = min([float(r["wall_s"]) for r in start_rows] + [plan.per_sample_s * s.train_horizon / dt])
         plan = dataclasses.replace(plan, per_sample_s=per_run * dt / s.train_horizon)
         generation = plan.generation_s(n_train, s.train_horizon, len(screen_values), s.validate_horizon)
         validation_s = plan.validation_s(configs_n, len(held_out), s.validate_horizon)
         deadline = began + budget_s - VALIDATION_MARGIN * validation_s  # the validation's share kept for it
         room = deadline - clock()
-        planned |= {"measured_generation_s": generation, "measured_validation_s": validation_s}
-        if room < generation:
+        planned |= {"measured_generation_s": generation if s.search else 0.0, "measured_validation_s": validation_s}
+        if s.search and room < generation:
             raise ConfigError(f"--budget: {budget_s:g} s is too short for one generation of the search: a training "
                               f"run takes {per_run:.2f} s here, compiled (the start's {len(train_values)} took "
                               f"{start_s:.1f} s with compilation), a generation of {POPULATION} candidates about "
                               f"{generation:.0f} s, the validation about {validation_s:.0f} s, and "
                               f"{max(room, 0):.0f} s of the budget are left for the search; give --budget "
                               f"{(clock() - began + generation + validation_s) * 1.1:.0f}s or more")
-        say(f"the preset's {len(train_values)} training runs took {start_s:.0f} s; the search runs until "
-            f"{deadline - began:.0f} s (a generation ~{generation:.0f} s), the validation ~{validation_s:.0f} s after it")
+        if s.search:
+            say(f"the preset's {len(train_values)} training runs took {start_s:.0f} s; the search runs until "
+                f"{deadline - began:.0f} s (a generation ~{generation:.0f} s), the validation ~{validation_s:.0f} s "
+                "after it")
 
         def generation_done(k, best, seconds):
             say(f"generation {k} in {seconds:.0f} s, best cost {'-' if best is None else f'{best:.4g}'}; about "
@@ -391,7 +400,7 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
         long_runs = _conditions(start, pf.label, screen_values, s.validate_horizon, dt, s.late)
         search = run_search(engine, screen, objective, params, deadline, seed=s.seed, clock=clock,
                             max_generations=s.max_generations, screen=long_runs,
-                            progress=generation_done) if len(params) >= 2 else None
+                            progress=generation_done) if s.search and len(params) >= 2 else None
         tune_s = clock() - t_clock - start_s
         tuned_tables = tuned_values = None
         if search is not None and search.best is not None:
@@ -425,11 +434,12 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
     def at_limit(v):  # the median share of the late window at the actuator's limit, over the bounded runs
         return v["median_sat"] is not None and v["median_sat"] > s.max_limit_share
 
-    for name in [c[0] for c in configs[:2]]:  # the search's own cost on the held-out runs, median over the bounded
+    candidates = configs[:2] if tuned_tables is not None else configs[:1]  # the tuned one and the preset, or the preset
+    for name in [c[0] for c in candidates]:  # the search's own cost on the held-out runs, median over the bounded
         costs = [float(objective.run_cost(r)) for r in validation[name]["rows"] if r["success"]]
         costs = [c for c in costs if math.isfinite(c)]
         validation[name]["median_cost"] = float(np.median(costs)) if costs else None
-    passing = [c[0] for c in configs[:2] if validation[c[0]]["share"] >= s.min_bounded and not at_limit(validation[c[0]])]
+    passing = [c[0] for c in candidates if validation[c[0]]["share"] >= s.min_bounded and not at_limit(validation[c[0]])]
     if len(passing) == 2 and tuned_tables is not None:  # the tuned candidate may not give up the preset's accuracy
         worse = _less_accurate(validation[configs[0][0]], validation[configs[1][0]], s.max_error_ratio)
         if worse:
@@ -440,14 +450,14 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
                                              validation[n]["median_cost"] or 0.0, passing.index(n)))
     if chosen is None:
         worst = validation[configs[0][0]]
-        others = "".join(f", {n} {validation[n]['bounded']} of {validation[n]['runs']}" for n, _, _ in configs[1:2])
+        others = "".join(f", {n} {validation[n]['bounded']} of {validation[n]['runs']}" for n, _, _ in candidates[1:])
         limit = "".join(f"; {n} sits at the actuator's limit {validation[n]['median_sat']:.0%} of the late window "
-                        f"(median; at most {s.max_limit_share:.0%})" for n, _, _ in configs[:2] if at_limit(validation[n]))
+                        f"(median; at most {s.max_limit_share:.0%})" for n, _, _ in candidates if at_limit(validation[n]))
         reason = (f"no candidate passes validation: {configs[0][0]} kept {worst['bounded']} of {worst['runs']} "
                   f"held-out runs bounded over {s.validate_horizon:g} s{others} (needs {s.min_bounded:.0%}){limit}"
                   + (f"; first failure: {worst['first_failure']}" if worst["first_failure"] else ""))
     else:
-        names = [c[0] for c in configs[:2]]
+        names = [c[0] for c in candidates]
         held = ", ".join(f"{n} {validation[n]['median_cost']:.4g}" for n in names
                          if validation[n]["median_cost"] is not None)
         worse = validation[names[0]].get("less_accurate")
@@ -458,12 +468,13 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
                       f"the preset ({worse}); the preset passed")
         elif chosen.startswith("preset"):
             reason = ("the tuned candidate failed validation; the preset passed" if tuned_tables is not None
-                      else "no tuned candidate succeeded in training; the preset passed")
+                      else "no tuned candidate succeeded in training; the preset passed" if s.search
+                      else "the preset passed (no search: --no-search)")
         else:
             reason = "the tuned candidate passed validation; the preset did not"
-    train = {"n_runs": len(train_values), "horizon": s.train_horizon, "boxes": boxes, "cost": cost,
+    train = {"n_runs": len(train_values) if s.search else 0, "horizon": s.train_horizon, "boxes": boxes, "cost": cost,
              "max_v": max_v, "start": summarise_rows(start_rows), "start_s": start_s,
-             "start_cost": start_verdict.value if start_verdict.ok else None}
+             "start_cost": start_verdict.value if start_verdict is not None and start_verdict.ok else None}
     facts = {"wall_s": clock() - began, "tune_s": tune_s, "validation_s": v_s, "engine": engine.name, "plan": planned,
              "per_sample_s": plan.per_sample_s, "compile_s": plan.compile_s,
              "workers": workers, "held_out": len(held_out), "directions": list(directions), "covered": covered,

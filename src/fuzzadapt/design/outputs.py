@@ -244,9 +244,10 @@ def summary_lines(result):
              f"Plant `{result.label}`; dt = {s.dt:g} s; preset `{result.preset}`; budget {s.budget_s:g} s; "
              f"{f['engine']}; load average {f['load']} at the start.",
              "",
-             f"Search: {gens} generations of 8 ({trials} candidates, {failed} failed) on {t['n_runs']} training runs of "
-             f"{t['horizon']:g} s in {f['tune_s']:.0f} s (stopped: {search.stopped if search else '-'}); validation of "
-             f"{len(result.validation)} configurations on {f['held_out']} held-out runs of {s.validate_horizon:g} s in "
+             (f"Search: {gens} generations of 8 ({trials} candidates, {failed} failed) on {t['n_runs']} training runs "
+              f"of {t['horizon']:g} s in {f['tune_s']:.0f} s (stopped: {search.stopped if search else '-'}); "
+              if s.search else "No search (`--no-search`); ")
+             + f"validation of {len(result.validation)} configurations on {f['held_out']} held-out runs of {s.validate_horizon:g} s in "
              f"{f['validation_s']:.0f} s; {f['wall_s']:.0f} s in all. "
              + (f"Chosen: {result.chosen} ({result.reason})." if result.chosen else f"**Nothing chosen**: {result.reason}."),
              ""]
@@ -255,7 +256,7 @@ def summary_lines(result):
 
 def design_markdown(result):
     """The text of ``design.md``."""
-    s, t, sc = result.settings, result.train, result.scales
+    s, sc = result.settings, result.scales
     lines = [f"# fuzzadapt design: {result.label}", ""]
     lines += summary_lines(result)
     lines += ["", "## The plant's scales (what the preset is a function of)", "",
@@ -283,7 +284,25 @@ def design_markdown(result):
             lines.append(f"- fuzzy[{w['fuzzy']}] input {w['input']}: {w['from']} widened to {w['to']}")
     else:
         lines.append("No fuzzy interval needed widening: the preset's domains hold what the runs visited.")
-    lines += ["", "## Training", "",
+    if not s.search:
+        lines += ["", "## Training", "", "No search (`--no-search`): the preset was validated as it is, without "
+                  "training runs.", "", budget_line(result)]
+    else:
+        lines += _training_lines(result)
+    lines += ["", "## Validation", "", structure_line(result), "",
+              f"{result.facts['held_out']} held-out runs of {s.validate_horizon:g} s (other draws of the same boxes, "
+              f"seed {s.seed + 1000}); late max abs(e) over the last {s.late:g} s of the bounded runs; a candidate "
+              f"passes with at least {s.min_bounded:.0%} of the runs bounded and its runs at the actuator's limit "
+              f"for at most {s.max_limit_share:.0%} of the late window (median; the search's bound on every run).", ""]
+    lines += _validation_rows(result)
+    return "\n".join(lines) + "\n"
+
+
+def _training_lines(result):
+    """design.md's training section: the training set, the cost, the preset on it, the screen, the
+    budget and the tuned values."""
+    t = result.train
+    lines = ["", "## Training", "",
               f"{t['n_runs']} runs of {t['horizon']:g} s: directions {result.facts['directions']} "
               f"({result.facts.get('covered', '')}) x "
               f"{t['n_runs'] // len(result.facts['directions'])} Latin-hypercube draws of "
@@ -298,13 +317,7 @@ def design_markdown(result):
     for prm in result.params:
         got = result.tuned_values.get(prm.path) if result.tuned_values else None
         lines.append(f"- `{prm.path}`: the preset's {_short(prm.start)} -> {_short(got)}")
-    lines += ["", "## Validation", "", structure_line(result), "",
-              f"{result.facts['held_out']} held-out runs of {s.validate_horizon:g} s (other draws of the same boxes, "
-              f"seed {s.seed + 1000}); late max abs(e) over the last {s.late:g} s of the bounded runs; a candidate "
-              f"passes with at least {s.min_bounded:.0%} of the runs bounded and its runs at the actuator's limit "
-              f"for at most {s.max_limit_share:.0%} of the late window (median; the search's bound on every run).", ""]
-    lines += _validation_rows(result)
-    return "\n".join(lines) + "\n"
+    return lines
 
 
 def write_design(out, result):

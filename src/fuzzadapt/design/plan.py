@@ -75,16 +75,19 @@ class Plan:
         return self.runs_s(configs * n_held_out, horizon, max(others, 1) * self.patterns)
 
 
-def refusal(budget_s, spent_s, start_s, generation_s, validation_s, engine="jax", held_out=None):
+def refusal(budget_s, spent_s, start_s, generation_s, validation_s, engine="jax", held_out=None, preset_alone=None):
     """The ``--budget`` error text when ``spent_s`` plus the three phases exceed the budget, else None
     (on the JAX ``engine`` it offers the C engine too; ``held_out``: ``(draws that fit, draws
-    planned)``, offered as ``--held-out`` where fewer draws would fit)."""
+    planned)``, offered as ``--held-out`` where fewer draws would fit; ``preset_alone``: the time
+    of the design without its search, offered as ``--no-search`` where it fits)."""
     need = spent_s + start_s + generation_s + validation_s
     if need <= budget_s:
         return None
     fewer = ""
+    if preset_alone is not None and preset_alone * VALIDATION_MARGIN <= budget_s:
+        fewer += f", --no-search (the preset validated as it is: about {preset_alone:.0f} s)"
     if held_out is not None and 0 < held_out[0] < held_out[1]:
-        fewer = (f", --held-out {held_out[0]} (a validation on {held_out[0]} held-out draws instead of "
+        fewer += (f", --held-out {held_out[0]} (a validation on {held_out[0]} held-out draws instead of "
                  f"{held_out[1]} fits this budget)")
     return (f"--budget: {budget_s:g} s cannot hold this design: measured here, the preset's training runs need about "
             f"{start_s:.0f} s, one generation of the search {generation_s:.0f} s and the validation {validation_s:.0f} s "
