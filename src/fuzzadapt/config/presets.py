@@ -414,10 +414,9 @@ def resolve(name, scales):
     k1 = _round(min(pre.k1_rate / kappa, cap_k1))
     gamma1 = _round(min(pre.gamma1_rate / kappa, cap_gamma1))
     gamma0 = _round(pre.gamma0_rate / kappa)
-    ratio = dt / pre.dt0 if pre.scaled_by_dt else 1.0
+    ratio, step = _dt_ratio(pre, scales), _steps(pre, scales)
     noise_s = scales.noise_on_s(lam)
     s_mid = math.exp(sum(math.log(s) for s in scales.s_scale) / p)  # one width for all channels
-    step = [b * scales.sigma_max * v * dt for b, v in zip(scales.b, scales.v_scale)] if pre.capped else [0.0] * p
     width = _round(max(pre.width * s_mid * ratio ** WIDTH_EXPONENT, NOISE_FACTOR * max(noise_s),
                        STEP_WIDTH * max(step)))
     out = {"nussbaum": "N3", "zeta0": 0.0, "lambda": lam, "k1": [k1] * p, "gamma1": [gamma1] * p,
@@ -440,15 +439,25 @@ def resolve(name, scales):
     return out
 
 
+def _dt_ratio(pre, scales):
+    """``dt / dt0``, what the preset's widths and dead-zones are scaled by (1 where they are not)."""
+    return scales.dt / pre.dt0 if pre.scaled_by_dt else 1.0
+
+
+def _steps(pre, scales):
+    """Per channel, the step S_i takes in one sample of a held input, ``b_i sigma_max v_scale_i dt``
+    (0 for the uncapped ``paper``)."""
+    if not pre.capped:
+        return [0.0] * scales.p
+    return [b * scales.sigma_max * v * scales.dt for b, v in zip(scales.b, scales.v_scale)]
+
+
 def _base_deadzone(pre, scales):
     """The adaptation dead-zone of each channel before the noise floor (in S_i's units): the
-    preset's at its dt0 scaled to dt, at least :data:`STEP_DEADZONE` of one sample's step of S_i
-    (not for the uncapped ``paper``)."""
-    ratio = scales.dt / pre.dt0 if pre.scaled_by_dt else 1.0
-    step = ([b * scales.sigma_max * v * scales.dt for b, v in zip(scales.b, scales.v_scale)] if pre.capped
-            else [0.0] * scales.p)
+    preset's at its dt0 scaled to dt, at least :data:`STEP_DEADZONE` of one sample's step of S_i."""
+    ratio = _dt_ratio(pre, scales)
     return [max(pre.deadzone * s * ratio ** DEADZONE_EXPONENT, STEP_DEADZONE * st)
-            for s, st in zip(scales.s_scale, step)]
+            for s, st in zip(scales.s_scale, _steps(pre, scales))]
 
 
 def _rig_lambda(pre, scales, lam):

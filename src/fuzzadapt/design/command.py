@@ -38,13 +38,10 @@ def design_command(plant, *, dt, budget, out, docs=None, workers=2, batch=None, 
         from ..config import scenario_data
 
         check_regions(docs, [f"design-{scenario_data(str(plant))[0].get('name', 'plant')}"])
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ConfigError(f"--seed: must be a whole number >= 0, got {seed!r}")
+    _whole("--seed", seed, 0)
     settings = dataclasses.replace(Settings(**(QUICK if quick else {})), seed=seed, search=bool(search))
     if held_out is not None:
-        if isinstance(held_out, bool) or not isinstance(held_out, int) or held_out < 1:
-            raise ConfigError(f"--held-out: must be a whole number of draws >= 1, got {held_out!r}")
-        settings = dataclasses.replace(settings, validate_runs=held_out)
+        settings = dataclasses.replace(settings, validate_runs=_whole("--held-out", held_out, 1, " of draws"))
     started = now()
     try:
         result = design(plant, dt=dt, budget=budget, settings=settings, workers=workers, batch=batch, compare=compare,
@@ -68,3 +65,10 @@ def design_command(plant, *, dt, budget, out, docs=None, workers=2, batch=None, 
          f"{result.settings.validate_horizon:g} s, late max |e| median {v['median_max_e']:.3g}; "
          f"{result.facts['wall_s']:.0f} s; wrote {out}/designed.toml, design.md" + (f", {docs}" if docs else ""))
     return 0
+
+
+def _whole(option, value, minimum, what=""):
+    """``value`` if it is a whole number >= ``minimum``, else a ConfigError naming ``option``."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise ConfigError(f"{option}: must be a whole number{what} >= {minimum}, got {value!r}")
+    return value

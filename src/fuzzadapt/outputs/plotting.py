@@ -414,19 +414,18 @@ def run_figure(result, scenario, span=None, dpi=DEFAULT_DPI, reduce=True):
         ax.set_ylabel(f"input {i + 1}{unit}" + (", v commanded" if ax in twins else ""))
     if nussbaum and np.ndim(result.N) == 2:
         # a direction searched per channel (hysteresis switching): a gain N_i per channel, no zeta
-        ax = axes[p][0]
-        for i in range(p):
-            _line(ax, t, result.N[every, i], ("-", "--", ":")[i % 3], color=f"C{i}", lw=1.2,
-                  label=f"N{i + 1} (channel {i + 1})")  # dashed after the first: equal gains stay visible
-        ax.set_ylabel("switched gain N_i")
-        ax = axes[p][1]
+        def per_channel(ax, values, label):  # dashed after the first: equal gains stay visible
+            for i in range(p):
+                _line(ax, t, values[every, i], ("-", "--", ":")[i % 3], color=f"C{i}", lw=1.2, label=label(i + 1))
+
+        per_channel(axes[p][0], result.N, lambda i: f"N{i} (channel {i})")
+        axes[p][0].set_ylabel("switched gain N_i")
         k0 = result.signals.get("k0")
         if k0 is not None and np.ndim(k0) == 2:
-            for i in range(p):
-                _line(ax, t, k0[every, i], ("-", "--", ":")[i % 3], color=f"C{i}", lw=1.2, label=f"k0{i + 1}")
-            ax.set_ylabel("robust gain k0_i")
+            per_channel(axes[p][1], k0, lambda i: f"k0{i}")
+            axes[p][1].set_ylabel("robust gain k0_i")
         else:
-            ax.axis("off")
+            axes[p][1].axis("off")
         axes[p][2].axis("off")
     elif nussbaum:
         ax = axes[p][0]
