@@ -10,12 +10,17 @@ $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
+# the editable install leaves the package's own modules uncompiled: compileall writes their
+# bytecode once, so a process that may not write it (PYTHONDONTWRITEBYTECODE) does not compile
+# them from source at every start (0.4 s of each command and worker, issue 32)
 $(STAMP): $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet -e .
+	$(BIN)/python -m compileall -q src
 	touch $@
 
 $(TEST_STAMP): $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m compileall -q src
 	touch $@ $(STAMP)
 
 ## make demo: install, then reproduce the paper's figures into results/

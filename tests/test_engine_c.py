@@ -399,3 +399,85 @@ def test_runs_of_one_structure_share_one_build_whatever_their_horizon():
         mc = summarize_c(loop, x0, t_final=horizon, dt=dt, window=(0.0, horizon))
         mj = summary.summarize(loop, x0, t_final=horizon, dt=dt, window=(0.0, horizon))
         _metrics_agree(mc, mj)
+
+
+def test_a_later_process_reads_the_translation_from_disk_and_traces_nothing(tmp_path, monkeypatch, capsys):
+    """A structure translated once is kept on disk (:mod:`fuzzadapt.export.translations`): with
+    this process's builds forgotten (a later process), the engine comes back without tracing
+    (``_translate`` made to fail) and gives the same metrics; a stored file cut short is noted and
+    translated again; the package's source is in the key (a changed stamp misses)."""
+    from fuzzadapt.export import engine, translations
+
+    loop, x0 = build(load_scenario("robot-deadzone"))
+    dt = load_scenario("robot-deadzone").simulation.dt
+    run = dict(t_final=0.3, dt=dt, window=(0.0, 0.3), directory=tmp_path)
+    monkeypatch.setattr(engine, "_ENGINES", {})
+    first = summarize_c(loop, x0, **run)
+    (stored,) = (tmp_path / "translations").glob("*.pkl")
+
+    def traced(*args):
+        raise AssertionError("traced again")
+
+    monkeypatch.setattr(engine, "_ENGINES", {})
+    with monkeypatch.context() as m:
+        m.setattr(engine, "_translate", traced)
+        _metrics_agree(summarize_c(loop, x0, **run), first)
+    assert "note" not in capsys.readouterr().err
+
+    stored.write_bytes(stored.read_bytes()[:-100])
+    monkeypatch.setattr(engine, "_ENGINES", {})
+    _metrics_agree(summarize_c(loop, x0, **run), first)
+    assert "the cached C translation" in capsys.readouterr().err
+    assert translations.load(stored.stem, tmp_path) is not None  # rewritten whole
+
+    before = translations.translation_key(("record", 1))
+    monkeypatch.setattr(translations, "code_stamp", lambda: "another fuzzadapt")
+    assert translations.translation_key(("record", 1)) != before
+    assert translations.translation_key(("record", lambda: 0)) is None  # a structure that does not pickle
+
+
+def test_the_native_build_gives_the_portable_builds_numbers_bit_for_bit(monkeypatch):
+    """The engine builds with ``-march=native`` where the compiler takes it: this CPU's vector
+    instructions change no number (ISO C keeps ``a * b + c`` unfused and GCC keeps the order of
+    sums), so its metrics are the portable build's (``FUZZADAPT_ENGINE_NATIVE=0``) exactly."""
+    from fuzzadapt.export import build as c_build
+    from fuzzadapt.export.engine import engine_flags
+
+    if not c_build.native_flags():
+        pytest.skip("this compiler does not take -march=native")
+    loop, x0 = build(load_scenario("robot-deadzone"))
+    dt = load_scenario("robot-deadzone").simulation.dt
+    run = dict(t_final=0.3, dt=dt, window=(0.0, 0.3))
+    assert "-march=native" in engine_flags()
+    native = summarize_c(loop, x0, **run)
+    monkeypatch.setenv("FUZZADAPT_ENGINE_NATIVE", "0")
+    assert "-march=native" not in engine_flags()
+    portable = summarize_c(loop, x0, **run)
+    for k, v in portable.items():
+        if isinstance(v, np.ndarray) or isinstance(v, float):
+            assert np.array_equal(np.asarray(native[k]), np.asarray(v), equal_nan=True), k
+        else:
+            assert native[k] == v, k
+
+
+def test_a_native_build_is_keyed_by_the_cpu_and_a_compiler_without_it_builds_portably(tmp_path, monkeypatch):
+    """A cache shared by two machines never hands one the other's native build (the CPU is in the
+    key); a compiler that refuses ``-march=native`` gets the portable flags (the probe)."""
+    from fuzzadapt.export import build as c_build
+
+    text = "double fa_t_one(void) { return 1.0; }\n"
+    monkeypatch.setattr(c_build, "machine", lambda: "cpu A")
+    a = compile_shared({"one.c": text}, flags=c_build.NATIVE, directory=tmp_path)[0]
+    monkeypatch.setattr(c_build, "machine", lambda: "cpu B")
+    b = compile_shared({"one.c": text}, flags=c_build.NATIVE, directory=tmp_path)[0]
+    assert a != b and compile_shared({"one.c": text}, directory=tmp_path)[0] not in (a, b)
+
+    refuses = tmp_path / "cc-without-native"
+    refuses.write_text('#!/bin/sh\nfor a in "$@"; do [ "$a" = "-march=native" ] && exit 1; done\nexec cc "$@"\n')
+    refuses.chmod(0o755)
+    monkeypatch.setenv("CC", str(refuses))
+    c_build.native_flags.cache_clear()
+    try:
+        assert c_build.native_flags() == ()
+    finally:
+        c_build.native_flags.cache_clear()

@@ -16,7 +16,7 @@ import numpy as np
 
 from .errors import SingularMinorError
 
-__all__ = ["ldu", "leading_minors", "decompose", "control_direction"]
+__all__ = ["ldu", "leading_minors", "minors_at", "decompose", "control_direction"]
 
 
 def _unit_upper(A, pivots):
@@ -61,6 +61,14 @@ def leading_minors(G):
     """``(Delta_1, ..., Delta_p)``, the leading principal minors of ``G``."""
     _, pivots, _ = ldu(G)
     return jnp.cumprod(pivots)
+
+
+@jax.jit
+def minors_at(plant, x):
+    """The leading principal minors of the plant's ``G(x)``: one compiled program (kept by JAX's
+    persistent cache), where ``leading_minors(plant.G(x))`` run eagerly is some fifteen small
+    ones to compile at a run's start (issue 32)."""
+    return leading_minors(plant.G(x))
 
 
 def _check_minors(pivots):

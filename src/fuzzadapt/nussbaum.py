@@ -12,7 +12,6 @@ import math
 from . import _jax  # noqa: F401  (float64)
 import jax.numpy as jnp
 import numpy as np
-from scipy import integrate
 
 from .errors import ConfigError
 
@@ -66,6 +65,8 @@ def nussbaum(name):
 
 def running_average(name, s):
     """``(1/s) int_0^s N(zeta) dzeta`` for each ``s > 0`` (adaptive quadrature, piecewise)."""
+    from scipy import integrate  # here, not at import: SciPy's integrate costs a run 0.7 s (issue 32)
+
     fn = nussbaum(name)
     f = lambda z: float(fn(z))  # noqa: E731
     s = np.atleast_1d(np.asarray(s, dtype=float))

@@ -12,8 +12,10 @@
 """
 
 import contextlib
+import functools
 import hashlib
 import os
+import platform
 import shlex
 import shutil
 import subprocess
@@ -23,8 +25,8 @@ from pathlib import Path
 from ..errors import ConfigError
 from ..io import atomic_write, note
 
-__all__ = ["FLAGS", "CompilerNotFoundError", "CompileError", "find_compiler", "compile_shared", "cache_dir",
-           "library_digest"]
+__all__ = ["FLAGS", "NATIVE", "CompilerNotFoundError", "CompileError", "find_compiler", "compile_shared", "cache_dir",
+           "library_digest", "native_flags", "machine"]
 
 FLAGS = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2")
 
@@ -55,6 +57,37 @@ def find_compiler():
                                 "everything else in fuzzadapt runs without one")
 
 
+#: what a build for this machine alone adds (the compiled engine's default, where the compiler takes it)
+NATIVE = ("-march=native",)
+
+
+@functools.cache
+def native_flags():
+    """:data:`NATIVE` where the C compiler accepts it (probed once per process on an empty file),
+    else ``()`` (a compiler or a target without ``-march=native``)."""
+    try:
+        probe = subprocess.run(find_compiler() + list(NATIVE) + ["-x", "c", "-c", "-o", os.devnull, "-"],
+                               input="int fa_probe;\n", capture_output=True, text=True, timeout=60)
+    except (OSError, subprocess.TimeoutExpired, CompilerNotFoundError):
+        return ()
+    return NATIVE if probe.returncode == 0 else ()
+
+
+def machine():
+    """What identifies this CPU: its model and its instruction set extensions (a native build's
+    cache key, so a cache shared by machines never hands one another's build)."""
+    found = {}
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                key = line.split(":", 1)[0].strip()
+                if key in ("model name", "flags", "Features", "CPU part") and key not in found:
+                    found[key] = line.strip()
+    except OSError:
+        pass
+    return "\n".join([platform.machine(), platform.processor()] + [found[k] for k in sorted(found)])
+
+
 def cache_dir():
     """Where compiled libraries are kept: ``$FUZZADAPT_C_CACHE``, default ``~/.cache/fuzzadapt/c``."""
     env = os.environ.get("FUZZADAPT_C_CACHE")
@@ -67,7 +100,8 @@ def compile_shared(files, *, flags=(), directory=None):
     cc = find_compiler()
     argv_flags = list(FLAGS) + list(flags) + ["-fPIC", "-shared"]
     digest = hashlib.sha256()
-    for part in [" ".join(cc), " ".join(argv_flags)] + [f"{k}\0{v}" for k, v in sorted(files.items())]:
+    native = [machine()] if any("native" in f for f in argv_flags) else []
+    for part in [" ".join(cc), " ".join(argv_flags)] + native + [f"{k}\0{v}" for k, v in sorted(files.items())]:
         digest.update(part.encode())
         digest.update(b"\1")
     key = digest.hexdigest()[:24]

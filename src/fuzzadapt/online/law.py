@@ -35,7 +35,8 @@ class Packer:
 
     def __init__(self, leaves):
         self.shapes = tuple(tuple(np.shape(a)) for a in leaves)
-        self.dtypes = tuple(np.dtype(jnp.asarray(a).dtype) for a in leaves)
+        self.dtypes = tuple(np.dtype(a.dtype if isinstance(a, (np.ndarray, np.generic, jax.Array)) else jnp.asarray(a).dtype)
+                            for a in leaves)
         self.groups = tuple(sorted(set(self.dtypes), key=str))
         self.slots = []  # (group index, offset, size) per leaf
         fill = [0] * len(self.groups)

@@ -101,6 +101,26 @@ TITLE_CHARS = 300
 PLAIN = {"parse_math": False, "usetex": False}
 
 
+_SUPERSCRIPT = str.maketrans("-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075\u2076\u2077\u2078\u2079")
+
+
+def _decade(value, _pos=None):
+    """A log axis' major tick label, ``10`` and the exponent in Unicode superscripts (``10⁻³``)."""
+    if not value > 0:
+        return ""
+    exponent = round(math.log10(value))
+    return "10" + str(exponent).translate(_SUPERSCRIPT) if math.isclose(value, 10.0 ** exponent) else ""
+
+
+def _log_y(ax):
+    """A log y axis whose decades are labelled in plain text: matplotlib's own labels are mathtext,
+    whose parser costs a figure about 0.15 s the first time (issue 32); the labels read the same."""
+    from matplotlib.ticker import FuncFormatter
+
+    ax.set_yscale("log")
+    ax.yaxis.set_major_formatter(FuncFormatter(_decade))
+
+
 def _plain(text, most=TITLE_CHARS):
     """``text`` for a figure: printable characters only, at most ``most`` of them."""
     text = "".join(c if c.isprintable() else " " for c in str(text)[: most + 1])
@@ -391,7 +411,7 @@ def run_figure(result, scenario, span=None, dpi=DEFAULT_DPI, reduce=True):
         sig = result.signals
         worst = (np.maximum(np.abs(sig["e_min"][every, i]), np.abs(sig["e_max"][every, i])) if "e_min" in sig
                  else np.abs(result.e[every, i]))
-        ax.set_yscale("log")
+        _log_y(ax)
         _line(ax, t, np.where(worst > 0, worst, np.nan), color="C3", lw=1.0, label=f"|e{i + 1}| (max per interval)")
         ax.set_ylabel(f"|e{i + 1}|{_unit(units, 'states', state)}")
         ax = axes[i][2]
@@ -595,7 +615,7 @@ def sweep_scatter(frame, parameters, metrics=("max_e", "rms_e", "tv")):
             if labels is not None:
                 ax.set_xticks(range(len(labels)), [_plain(v) for v in labels], **PLAIN)
             if np.all(values[ok] > 0):
-                ax.set_yscale("log")
+                _log_y(ax)
             ax.set_xlabel(_plain(param), fontsize=8, **PLAIN)
             ax.set_ylabel(metric, fontsize=8)
             ax.grid(alpha=0.3)
@@ -670,7 +690,7 @@ def tune_history(trials):
         ax.plot(number[~ok], np.full((~ok).sum(), 0.03), "x", color="C3", label="failed",
                 transform=ax.get_xaxis_transform())
     if ok.any() and value[ok].min() > 0:
-        ax.set_yscale("log")
+        _log_y(ax)
     ax.set_xlabel("trial")
     ax.set_ylabel("training cost")
     ax.grid(alpha=0.3)

@@ -43,10 +43,10 @@ def manifest_path(scenario, out):
 def singular_g_warning(loop, x0):
     """The one-line warning for a control gain matrix G(x0) with a leading principal minor that is
     zero or not finite (Lemma 1 does not hold at the start), or None."""
-    from ..decomposition import leading_minors
+    from ..decomposition import minors_at
 
     with np.errstate(all="ignore"):
-        minors = np.asarray(leading_minors(loop.plant.G(np.asarray(x0, dtype=float))), dtype=float)
+        minors = np.asarray(minors_at(loop.plant, np.asarray(x0, dtype=float)), dtype=float)
     bad = np.flatnonzero(~np.isfinite(minors) | (minors == 0))
     if not bad.size:
         return None

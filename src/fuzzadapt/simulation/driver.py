@@ -132,8 +132,9 @@ def check_run(system, t_final, dt, t0=0.0, record_dt=None):
 
 def strong(tree):
     """``tree`` with strong types throughout, so that what a chunk returns has the avals it was
-    given (one compilation)."""
-    return jax.tree_util.tree_map(lambda a: jnp.array(a, dtype=jnp.asarray(a).dtype), tree)
+    given (one compilation). Through NumPy (a host copy put on the device): ``jnp.array`` would
+    compile a copy program per leaf shape, some twenty of a run's start (issue 32)."""
+    return jax.tree_util.tree_map(lambda a: jax.device_put(np.array(a)), tree)
 
 
 def simulate(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, bounds=None, progress=None, window=None,
@@ -229,8 +230,6 @@ def drive_chunks(system, chunk, carry, acc, n_rec, names, bounds, win, t0, dt, s
     elif not ok_carry:
         verdict = divergence.judge_state(np.asarray(carry["x"]), carry["controller"], bounds)
         message = divergence.message(verdict, bounds, float(t0 + int(carry["k"]) * dt))
-    acc = jax.tree_util.tree_map(jnp.asarray, acc)
-    carry = jax.tree_util.tree_map(jnp.asarray, carry)
     return SimulationResult.from_record(
         record,
         relative_degrees=system.plant.relative_degrees,

@@ -38,16 +38,17 @@ METRICS = PER_OUTPUT
 STATUS = ("alive", "intervals", "t_diverged", "verdict")
 
 def summary_init(system):
-    """The accumulators at the start of a run: zeros, ``alive``, a passed verdict."""
+    """The accumulators at the start of a run: zeros, ``alive``, a passed verdict (NumPy arrays,
+    strongly typed: no eager JAX program to compile)."""
     p = system.plant.p
-    z = jnp.zeros(p)
-    zero = jnp.asarray(0.0)
+    z = np.zeros(p)
+    zero = np.asarray(0.0)
     return {
         "iae": z, "ise": z, "itae": z, "max_e": z, "sum_e2_window": z, "n_window": zero, "n_pairs": zero,
         "max_v": z, "n_after": zero, "tv": z, "energy": z, "v_prev": z, "outside": zero, "n": zero,
-        "peak_e": z, "peak_v": z, "sign0": z, "overshoot": z, "last_out": jnp.full(p, -jnp.inf),
-        "out_now": jnp.zeros(p, dtype=bool), "enter_time": jnp.full(p, jnp.inf), "t_first": zero, "n_sat": z,
-        "alive": jnp.asarray(True), "intervals": jnp.asarray(0), "t_diverged": jnp.asarray(jnp.nan),
+        "peak_e": z, "peak_v": z, "sign0": z, "overshoot": z, "last_out": np.full(p, -np.inf),
+        "out_now": np.zeros(p, dtype=bool), "enter_time": np.full(p, np.inf), "t_first": zero, "n_sat": z,
+        "alive": np.asarray(True), "intervals": np.asarray(0), "t_diverged": np.asarray(np.nan),
         "verdict": divergence.passed(),
     }
 
@@ -162,24 +163,25 @@ def summary_chunk(system, bounds, window, t0, dt, stride, n_intervals, carry, ac
 summary_chunk_jit = jax.jit(summary_chunk, static_argnames=("stride", "n_intervals"))
 
 
-def metric_arrays(acc, window):
+def metric_arrays(acc, window, xp=jnp):
     """The per-output metrics (``iae`` ... ``energy``, module docstring) from the accumulators, in
-    ``jnp`` (traced under ``jit``/``jvp``, as the tuning's gradient needs). The windowed ones are
-    NaN when no sample fell in the window."""
+    ``jnp`` (traced under ``jit``/``jvp``, as the tuning's gradient needs), or in NumPy (``xp=np``:
+    a finished run's numbers, with no eager JAX program to compile). The windowed ones are NaN
+    when no sample fell in the window."""
     w0, w1, _, _ = window
     has = acc["n_window"] > 0
-    nan = jnp.full_like(acc["max_e"], jnp.nan)
-    never_out = jnp.isinf(acc["last_out"])
+    nan = xp.full_like(acc["max_e"], xp.nan)
+    never_out = xp.isinf(acc["last_out"])
     return {
         "iae": acc["iae"], "ise": acc["ise"], "itae": acc["itae"],
-        "max_e": jnp.where(has, acc["max_e"], nan),
-        "rms_e": jnp.where(has, jnp.sqrt(acc["sum_e2_window"] / jnp.maximum(acc["n_window"], 1.0)), nan),
-        "max_v": jnp.where(acc["n_after"] > 0, acc["max_v"], nan),
-        "tv": jnp.where(acc["n_pairs"] > 0, acc["tv"] / (w1 - w0), nan), "energy": acc["energy"],
+        "max_e": xp.where(has, acc["max_e"], nan),
+        "rms_e": xp.where(has, xp.sqrt(acc["sum_e2_window"] / xp.maximum(acc["n_window"], 1.0)), nan),
+        "max_v": xp.where(acc["n_after"] > 0, acc["max_v"], nan),
+        "tv": xp.where(acc["n_pairs"] > 0, acc["tv"] / (w1 - w0), nan), "energy": acc["energy"],
         "peak_e": acc["peak_e"], "peak_v": acc["peak_v"], "overshoot": acc["overshoot"],
-        "settle_time": jnp.where(never_out, acc["t_first"], jnp.where(acc["out_now"], nan, acc["last_out"])),
-        "enter_time": jnp.where(jnp.isinf(acc["enter_time"]), nan, acc["enter_time"]),
-        "sat_time": jnp.where(has, acc["n_sat"] / jnp.maximum(acc["n_window"], 1.0), nan),
+        "settle_time": xp.where(never_out, acc["t_first"], xp.where(acc["out_now"], nan, acc["last_out"])),
+        "enter_time": xp.where(xp.isinf(acc["enter_time"]), nan, acc["enter_time"]),
+        "sat_time": xp.where(has, acc["n_sat"] / xp.maximum(acc["n_window"], 1.0), nan),
     }
 
 
@@ -187,7 +189,9 @@ def run_metrics(acc, carry, window, outside=True):
     """The metrics of one run as plain numbers: per-output arrays under their names (``iae`` ...)
     plus ``zeta_final`` and (if counted, ``outside``) ``fuzzy_outside``; what :func:`summarize`
     and :func:`~.driver.simulate` report."""
-    out = {k: np.asarray(v) for k, v in metric_arrays(acc, window).items()}
+    acc = {k: np.asarray(v) for k, v in acc.items() if k != "verdict"}
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = {k: np.asarray(v) for k, v in metric_arrays(acc, tuple(np.asarray(w) for w in window), xp=np).items()}
     zeta = carry["controller"].get("zeta") if isinstance(carry["controller"], dict) else None
     out["zeta_final"] = float(np.asarray(zeta)) if zeta is not None else float("nan")
     out["window"], out["control_from"], out["band"] = [float(window[0]), float(window[1])], float(window[2]), float(window[3])
