@@ -8,21 +8,28 @@ largest is 8.2e-3, robot-deadzone-robust-reversed). The full 600 s of
 every variant is ``fuzzadapt long-runs``, docs/data/long-runs, kept out of the suite for its time),
 positive and reversed direction: bounded, max |e_i| over the last 20 s <= 1e-2, max |v_i| after
 the first second <= 100, both at every closed-loop sample (the run's in-loop metrics, not its
-1 kHz record). Each class runs on its own test worker.
+1 kHz record). Each class runs on its own test worker. The runs are the compiled engine's
+(:func:`~fuzzadapt.export.engine.summarize_c`, about a sixth of the JAX loop's time; equal to it
+to 1e-12 on these laws' structure, tests/test_engine_c.py) where a C compiler exists, JAX's
+:func:`~fuzzadapt.simulation.summary.summarize` where none does.
 """
 
 import numpy as np
 import pytest
 
+from conftest import HAS_COMPILER
 from fuzzadapt.config import build, load_scenario
 from fuzzadapt.simulation.summary import summarize
 
 pytestmark = pytest.mark.slow
 
+if HAS_COMPILER:
+    from fuzzadapt.export.engine import summarize_c as summarize  # noqa: F811
+
 
 def _check(name, dt=1e-4):
-    """The run's metrics (:func:`~fuzzadapt.simulation.summary.summarize`, the campaigns' and
-    ``fuzzadapt long-runs``' path: accumulated at every sample, no record)."""
+    """The run's metrics (the campaigns' and ``fuzzadapt long-runs``' path: accumulated at every
+    sample, no record)."""
     end = 60.0 if dt < 1e-3 else 120.0
     scenario = load_scenario(name)
     assert scenario.simulation.dt == dt
