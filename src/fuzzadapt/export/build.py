@@ -73,9 +73,11 @@ def native_flags():
     return NATIVE if probe.returncode == 0 else ()
 
 
+@functools.cache
 def machine():
     """What identifies this CPU: its model and its instruction set extensions (a native build's
-    cache key, so a cache shared by machines never hands one another's build)."""
+    cache key, so a cache shared by machines never hands one another's build); read once per
+    process."""
     found = {}
     try:
         with open("/proc/cpuinfo") as f:

@@ -39,15 +39,21 @@ STATUS = ("alive", "intervals", "t_diverged", "verdict")
 
 def summary_init(system):
     """The accumulators at the start of a run: zeros, ``alive``, a passed verdict (NumPy arrays,
-    strongly typed: no eager JAX program to compile)."""
+    strongly typed: no eager JAX program to compile; each its own buffer, NumPy's being mutable)."""
     p = system.plant.p
-    z = np.zeros(p)
-    zero = np.asarray(0.0)
+
+    def z():
+        return np.zeros(p)
+
+    def zero():
+        return np.asarray(0.0)
+
     return {
-        "iae": z, "ise": z, "itae": z, "max_e": z, "sum_e2_window": z, "n_window": zero, "n_pairs": zero,
-        "max_v": z, "n_after": zero, "tv": z, "energy": z, "v_prev": z, "outside": zero, "n": zero,
-        "peak_e": z, "peak_v": z, "sign0": z, "overshoot": z, "last_out": np.full(p, -np.inf),
-        "out_now": np.zeros(p, dtype=bool), "enter_time": np.full(p, np.inf), "t_first": zero, "n_sat": z,
+        "iae": z(), "ise": z(), "itae": z(), "max_e": z(), "sum_e2_window": z(), "n_window": zero(),
+        "n_pairs": zero(), "max_v": z(), "n_after": zero(), "tv": z(), "energy": z(), "v_prev": z(),
+        "outside": zero(), "n": zero(), "peak_e": z(), "peak_v": z(), "sign0": z(), "overshoot": z(),
+        "last_out": np.full(p, -np.inf), "out_now": np.zeros(p, dtype=bool), "enter_time": np.full(p, np.inf),
+        "t_first": zero(), "n_sat": z(),
         "alive": np.asarray(True), "intervals": np.asarray(0), "t_diverged": np.asarray(np.nan),
         "verdict": divergence.passed(),
     }
