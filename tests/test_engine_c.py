@@ -405,7 +405,8 @@ def test_a_later_process_reads_the_translation_from_disk_and_traces_nothing(tmp_
     """A structure translated once is kept on disk (:mod:`fuzzadapt.export.translations`): with
     this process's builds forgotten (a later process), the engine comes back without tracing
     (``_translate`` made to fail) and gives the same metrics; a stored file cut short is noted and
-    translated again; the package's source is in the key (a changed stamp misses)."""
+    translated again; a cache where it cannot be kept is noted and the run goes on; the package's
+    source is in the key (a changed stamp misses)."""
     from fuzzadapt.export import engine, translations
 
     loop, x0 = build(load_scenario("robot-deadzone"))
@@ -429,6 +430,14 @@ def test_a_later_process_reads_the_translation_from_disk_and_traces_nothing(tmp_
     _metrics_agree(summarize_c(loop, x0, **run), first)
     assert "the cached C translation" in capsys.readouterr().err
     assert translations.load(stored.stem, tmp_path) is not None  # rewritten whole
+
+    blocked = tmp_path / "blocked"
+    blocked.mkdir()
+    (blocked / "translations").write_text("not a folder")  # the translations cannot be kept here
+    monkeypatch.setattr(engine, "_ENGINES", {})
+    _metrics_agree(summarize_c(loop, x0, **(run | {"directory": blocked})), first)
+    assert "the C translation was not kept" in capsys.readouterr().err
+    assert (blocked / "translations").read_text() == "not a folder"
 
     before = translations.translation_key(("record", 1))
     monkeypatch.setattr(translations, "code_stamp", lambda: "another fuzzadapt")
