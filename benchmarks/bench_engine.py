@@ -11,12 +11,13 @@ Prints, medians of ``--repeats`` timed runs after a first run that builds or com
   size, the translation time and the compiler's time (a fresh cache), and the delay scenario's
   cost relative to the robot's;
 - the shipped ``robot-payload-montecarlo`` campaign (400 runs of 60 s at 1 kHz; ``--draws`` fewer)
-  with ``--engine c --workers 2`` against today's default engine (JAX, ``--workers 2``): wall
-  seconds and the ratio (each engine's worker start-up and build or compilation included, as a
-  user pays them; a fresh C cache, JAX's persistent cache as it stands).
+  with ``--engine c --workers 2`` and ``--engine c --batch 32 --workers 2`` (32 runs per C call on
+  2 threads of one process) against today's default engine (JAX, ``--workers 2``): wall seconds
+  and the ratios (each engine's worker start-up and build or compilation included, as a user pays
+  them; each C variant from a fresh C cache, JAX's persistent cache as it stands).
 
 Run:  python benchmarks/bench_engine.py [--robot-s 5] [--delay-s 1] [--repeats 3] [--draws 200]
-      [--no-campaign | --campaign-only]
+      [--batch 32] [--no-campaign | --campaign-only]
 ``FUZZADAPT_ENGINE_CFLAGS="-O3 -march=native"`` times a native build (docs/export.md).
 """
 
@@ -80,9 +81,10 @@ def scenario(name, horizon, repeats, numpy_s=None):
     return out
 
 
-def campaign(draws, workers):
+def campaign(draws, workers, batch):
     """Wall seconds of the shipped campaign on each engine (``draws`` per direction, default the
-    spec's 200)."""
+    spec's 200): the C engine in ``workers`` processes and in batches of ``batch`` runs per C call
+    on ``workers`` threads of this process, and the JAX engine in ``workers`` processes."""
     import tomllib
 
     import fuzzadapt
@@ -92,9 +94,12 @@ def campaign(draws, workers):
     if draws is not None:
         data["random"]["samples"] = draws
     out = {}
-    for label, compute in (("C", "c"), ("JAX", "jax")):
+    for label, compute, b in (("C", "c", None), ("C batched", "c", batch), ("JAX", "jax", None)):
+        if compute == "c":  # each C variant from a fresh build cache, as a first campaign pays it
+            os.environ["FUZZADAPT_C_CACHE"] = tempfile.mkdtemp(prefix="fuzzadapt-bench-c-")
+            c_engine._ENGINES.clear()
         start = time.perf_counter()
-        frame = run(data, workers=workers, compute=compute, progress=False)
+        frame = run(data, workers=workers, batch=b, compute=compute, progress=False)
         out[label] = (time.perf_counter() - start, len(frame), int(frame["success"].sum()), frame.attrs["engine"])
     return out
 
@@ -107,6 +112,7 @@ def main(argv=None):
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--draws", type=int, default=None, help="the campaign's draws per direction (default 200)")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--batch", type=int, default=32, help="runs per C call of the batched C campaign")
     parser.add_argument("--no-campaign", action="store_true")
     parser.add_argument("--campaign-only", action="store_true")
     args = parser.parse_args(argv)
@@ -133,11 +139,13 @@ def main(argv=None):
         print(f"\ndelay-deadzone / robot-deadzone, C: record {delay['record C'] / robot['record C']:.1f}x, "
               f"metrics {delay['metrics C'] / robot['metrics C']:.1f}x")
     if not args.no_campaign:
-        c = campaign(args.draws, args.workers)
-        (c_s, n, ok_c, c_name), (j_s, _, ok_j, j_name) = c["C"], c["JAX"]
-        print(f"\nrobot-payload-montecarlo, {n} runs: --engine c --workers {args.workers} {c_s:.1f} s ({c_name}, "
-              f"{ok_c} bounded); JAX --workers {args.workers} {j_s:.1f} s ({j_name}, {ok_j} bounded); "
-              f"ratio {j_s / c_s:.1f}x")
+        c = campaign(args.draws, args.workers, args.batch)
+        (c_s, n, ok_c, c_name), (b_s, _, ok_b, b_name), (j_s, _, ok_j, j_name) = c["C"], c["C batched"], c["JAX"]
+        print(f"\nrobot-payload-montecarlo, {n} runs, wall: JAX --workers {args.workers} {j_s:.1f} s ({j_name}, "
+              f"{ok_j} bounded)")
+        print(f"  --engine c --workers {args.workers}: {c_s:.1f} s ({c_name}, {ok_c} bounded), JAX/C {j_s / c_s:.1f}x")
+        print(f"  --engine c --batch {args.batch} --workers {args.workers}: {b_s:.1f} s ({b_name}, {ok_b} bounded), "
+              f"JAX/C {j_s / b_s:.1f}x")
     return 0
 
 

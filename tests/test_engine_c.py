@@ -15,7 +15,7 @@ import pytest
 
 from fuzzadapt.config import build, load_scenario
 from fuzzadapt.export import compile_shared
-from fuzzadapt.export.engine import simulate_c, summarize_c
+from fuzzadapt.export.engine import simulate_c, summarize_c, summarize_c_batch
 from fuzzadapt.export.primitives import helper_text
 from fuzzadapt.export.function import c_function
 from fuzzadapt.simulation import divergence, simulate, summary
@@ -60,6 +60,62 @@ def test_summarize_c_gives_summarize_s_metrics(name, horizon):
     mj = summary.summarize(loop, x0, t_final=horizon, dt=dt, window=(0.0, horizon))
     assert mj["message"] == "completed"
     _metrics_agree(mc, mj)
+
+
+def _same_metrics(a, b):
+    """Metrics equal bit for bit (NaN as NaN)."""
+    assert set(a) == set(b)
+    for k, v in b.items():
+        if isinstance(v, str) or v is None or isinstance(v, (bool, divergence.Verdict)):
+            assert a[k] == v, k
+        else:
+            assert np.array_equal(np.asarray(a[k], dtype=float), np.asarray(v, dtype=float), equal_nan=True), k
+
+
+def test_a_run_that_diverges_stops_in_c_with_the_jax_engine_s_metrics(robot_deadzone):
+    """The C metrics loop stops at the first interval where a run no longer advances (summary_chunk
+    with a traced count: a while loop), where the JAX engine stops at the end of its chunk; what
+    they report is the same."""
+    from fuzzadapt._pytree import evolve
+
+    loop, x0 = robot_deadzone
+    wild = evolve(loop, controller=evolve(loop.controller, gamma1=loop.controller.gamma1 * 1e4))
+    mc = summarize_c(wild, x0, t_final=0.3, dt=1e-4, window=(0.0, 0.3))
+    mj = summary.summarize(wild, x0, t_final=0.3, dt=1e-4, window=(0.0, 0.3))
+    assert not mj["success"] and mj["t_diverged"] < 0.2, mj["message"]
+    assert mc["message"] == mj["message"] and mc["t_diverged"] == mj["t_diverged"]
+    for k, v in mj.items():  # a diverging state grows the engines' rounding (measured 2e-10 of tv)
+        if not isinstance(v, (str, bool, type(None))):
+            np.testing.assert_allclose(np.asarray(mc[k], float), np.asarray(v, float), rtol=1e-8, err_msg=k)
+
+
+def test_a_batch_in_one_c_call_gives_each_run_s_metrics_bit_for_bit(robot_deadzone):
+    """summarize_c_batch: runs of two structures (the robot with a dead zone and with backlash)
+    and one that diverges, in one call per structure on two threads, each run's metrics
+    exactly summarize_c's."""
+    from fuzzadapt._pytree import evolve
+
+    loop, x0 = robot_deadzone
+    x0 = np.asarray(x0, dtype=float)
+    other, _ = build(load_scenario("robot-backlash"))
+    wild = evolve(loop, controller=evolve(loop.controller, gamma1=loop.controller.gamma1 * 1e4))
+    runs = [(loop, x0), (loop, x0 * 0.5), (wild, x0), (loop, x0 * 1.5), (other, x0 * 0.8)]
+    kw = dict(t_final=0.3, dt=1e-4, window=(0.0, 0.3))
+    batch = summarize_c_batch([r[0] for r in runs], [r[1] for r in runs], threads=2, **kw)
+    assert len(batch) == len(runs) and not batch[2]["success"] and batch[0]["success"]
+    for (system, start), got in zip(runs, batch):
+        _same_metrics(got, summarize_c(system, start, **kw))
+
+
+def test_sweep_engine_c_in_batches_gives_the_table_run_by_run():
+    """``--engine c --batch B`` (campaign.engines.CBatch: B runs per C call on threads of this
+    process) gives the table the C engine gives run by run, bit for bit but for the wall time."""
+    from fuzzadapt.campaign import run
+
+    one = run(_small_spec(), workers=1, compute="c", progress=False)
+    many = run(_small_spec(), workers=2, batch=3, compute="c", progress=False)
+    assert many.attrs["engine"] == "compiled C, batches of 3 on 2 threads"
+    pd.testing.assert_frame_equal(many.drop(columns="wall_s"), one.drop(columns="wall_s"))
 
 
 @pytest.mark.slow  # a build and a compilation of their own (the record path at another structure's chunk)
@@ -246,7 +302,7 @@ def test_no_compiler_names_engine_c_and_what_to_install(run_cli, tmp_path, monke
 
 
 @pytest.mark.parametrize("args,says", [
-    (["sweep", "robot-payload-montecarlo", "--quick", "--engine", "c", "--batch", "4"], "drop --batch"),
+    (["sweep", "robot-payload-montecarlo", "--quick", "--engine", "c", "--batch", "0"], "--batch must be >= 1"),
     (["tune", "tune-robot-deadzone-1khz", "--quick", "--engine", "c", "--method", "gradient"], "drop --engine c"),
     (["run", "robot-deadzone", "--engine", "fortran"], "--engine"),
 ])

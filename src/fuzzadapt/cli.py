@@ -15,6 +15,9 @@ from .errors import ConfigError
 
 __all__ = ["main"]
 
+_BATCH = ("B runs at a time: one vmap of a structure (JAX; CPU or a GPU), or one C call on threads "
+          "of this process (--engine c).")
+
 
 def _bad_input(fn):
     """Turn :class:`ConfigError` into a one-line message and exit code 2."""
@@ -217,14 +220,14 @@ def recommended(out, batch, horizon, docs):
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("sweep"), show_default=True,
               help="Folder for sweep.parquet, sweep.json, sweep.md and its figures.")
 @click.option("--workers", type=int, default=None, help="Processes (default: the number of cores; 1: in this process).")
-@click.option("--batch", type=int, default=None, help="vmap B runs of one structure at a time (CPU, or a GPU).")
+@click.option("--batch", type=int, default=None, help=_BATCH)
 @click.option("--dask", default=None, metavar="ADDRESS|local", help="A Dask scheduler (tcp://host:8786) or `local`.")
 @click.option("--quick", is_flag=True, help="A small version: 2 values per grid axis, 3 draws, 2 s.")
 @click.option("--force", is_flag=True, help="Replace a campaign of another spec in --out.")
 @click.option("--plot", default=None, metavar="X,Y", help="The two varied values of the bounded/diverged map.")
 @click.option("--engine", type=click.Choice(["jax", "c"]), default="jax", show_default=True,
               help="What computes each run: JAX, or the closed loop compiled to C (needs a C compiler; one build "
-                   "per structure in each process; not with --batch).")
+                   "per structure in each process; with --batch, B runs per C call on threads).")
 @_figure_options
 @_bad_input
 def sweep(spec, out, workers, batch, dask, quick, force, plot, formats, dpi, engine):
@@ -244,7 +247,7 @@ def sweep(spec, out, workers, batch, dask, quick, force, plot, formats, dpi, eng
 @click.option("--method", type=click.Choice(["cmaes", "gradient"]), default="cmaes", show_default=True,
               help="CMA-ES over the ranges, or Adam on forward-mode gradients through the loop.")
 @click.option("--workers", type=int, default=None, help="Processes for CMA-ES (default: the number of cores).")
-@click.option("--batch", type=int, default=None, help="vmap B runs of one structure at a time (CMA-ES).")
+@click.option("--batch", type=int, default=None, help="CMA-ES's runs: " + _BATCH)
 @click.option("--dask", default=None, metavar="ADDRESS|local", help="A Dask scheduler (tcp://host:8786) or `local`.")
 @click.option("--storage", default=None, metavar="URL",
               help="Optuna storage for the trials (default sqlite:///OUT/tune.db), e.g. a shared database.")
@@ -282,7 +285,7 @@ def tune(spec, out, trials, method, workers, batch, dask, storage, quick, force,
                    "+1,-1 (repeatable). Default: every pattern the controller can represent, whatever the file's "
                    "[plant] direction.")
 @click.option("--workers", type=int, default=2, show_default=True, help="Processes of the campaign engine.")
-@click.option("--batch", type=int, default=None, help="vmap B runs of one structure at a time instead.")
+@click.option("--batch", type=int, default=None, help=_BATCH)
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the draws and of CMA-ES.")
 @click.option("--held-out", type=int, default=None, metavar="N",
               help="Validate on N held-out draws (split over the sign patterns; default 64).")
@@ -312,7 +315,7 @@ def design(plant, dt, budget, out, docs, compare, directions, workers, batch, se
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("compare"), show_default=True,
               help="Folder for compare.md, compare.png, compare.json, sweep.parquet, tune.db and tuned/.")
 @click.option("--workers", type=int, default=None, help="Processes (default: the number of cores; 1: in this process).")
-@click.option("--batch", type=int, default=None, help="vmap B runs of one structure at a time (CPU, or a GPU).")
+@click.option("--batch", type=int, default=None, help=_BATCH)
 @click.option("--dask", default=None, metavar="ADDRESS|local", help="A Dask scheduler (tcp://host:8786) or `local`.")
 @click.option("--quick", is_flag=True, help="A small version: 2 values per grid axis, 3 draws, 2 s; tuning as tune --quick.")
 @click.option("--force", is_flag=True, help="Replace a comparison of another spec in --out.")

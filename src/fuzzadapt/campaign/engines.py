@@ -13,7 +13,9 @@ any order). Inline, processes and Dask run the same function on each run and giv
 bit for bit; batched runs give the same numbers to rounding (measured within 1e-13 on a smooth
 law; on a switching law a rounding difference can flip a decision, docs/campaigns.md).
 ``make_engine(..., compute="c")`` (``--engine c``) has inline, processes and Dask compute each run
-with the compiled C engine (:func:`evaluate_c`; docs/export.md), one build per structure and process.
+with the compiled C engine (:func:`evaluate_c`; docs/export.md), one build per structure and process;
+with ``batch`` (``--engine c --batch B``) it is :class:`CBatch`: B runs per C call, on threads of
+this process (the same rows bit for bit, but for ``wall_s``).
 
 The worker processes that :class:`Processes` and a local Dask cluster start keep their compiled
 loops in JAX's persistent compilation cache (:func:`compilation_cache_dir`), so the next campaign's
@@ -29,8 +31,8 @@ from ..errors import ConfigError
 from .runs import evaluate, evaluate_batch, prepare
 from .spec_model import check_horizon_workers
 
-__all__ = ["Inline", "Processes", "Batched", "Dask", "make_engine", "check_compute", "compilation_cache_dir",
-           "evaluate_c"]
+__all__ = ["Inline", "Processes", "Batched", "CBatch", "Dask", "make_engine", "check_compute",
+           "compilation_cache_dir", "evaluate_c", "evaluate_c_batch"]
 
 
 def compilation_cache_dir():
@@ -71,6 +73,24 @@ def evaluate_c(settings, values):
     metrics = summarize_c(loop, x0, t_final=run["t_final"], dt=run["dt"], record_dt=run["record_dt"],
                           window=settings.window, control_from=settings.control_from, band=settings.band)
     return row_of(values, metrics, time.perf_counter() - start, run)
+
+
+def evaluate_c_batch(settings, run, members, threads):
+    """Rows of prepared runs of one case and run settings (``members``: ``(index, values, loop,
+    x0, prepare_s)``) computed together by the compiled C engine
+    (:func:`fuzzadapt.export.engine.summarize_c_batch`, ``threads`` threads): ``[(index, row)]``.
+    A row's ``wall_s`` is its own preparation and its share of the batch's time."""
+    import time
+
+    from ..export.engine import summarize_c_batch
+    from .runs import row_of
+
+    start = time.perf_counter()
+    metrics = summarize_c_batch([m[2] for m in members], [m[3] for m in members], t_final=run["t_final"],
+                                dt=run["dt"], record_dt=run["record_dt"], window=settings.window,
+                                control_from=settings.control_from, band=settings.band, threads=threads)
+    share = (time.perf_counter() - start) / len(members)
+    return [(index, row_of(values, m, share + prep, run)) for (index, values, _, _, prep), m in zip(members, metrics)]
 
 
 def _evaluate_job(job, compute="jax"):
@@ -165,6 +185,50 @@ class Batched:
         pass
 
 
+class CBatch:
+    """Runs on the compiled C engine in this process, ``batch`` at a time: each batch one C call
+    per chunk (``fa_engine_batch``) split over ``threads`` threads, which run in parallel because
+    ctypes lets go of the GIL for the call. No worker process is started (each costs an import,
+    about 1.5 s, and prepares its runs again), and this process prepares the next batch while
+    the threads compute the last. Runs are grouped by case and run settings; a batch's builds
+    are per structure (:func:`~fuzzadapt.export.engine.summarize_c_batch`)."""
+
+    compute = "c"
+
+    def __init__(self, batch, threads):
+        self.batch, self.threads = batch, threads
+        self.name = f"compiled C, batches of {batch} on {threads} threads"
+
+    def map(self, jobs):
+        import collections
+        import time
+
+        runner = cf.ThreadPoolExecutor(1, thread_name_prefix="fuzzadapt-batch")
+        inflight = collections.deque()
+        groups = {}
+        try:
+            for index, settings, values in jobs:
+                start = time.perf_counter()
+                loop, x0, run, _, _ = prepare(settings, values)
+                key = (id(settings), tuple(sorted(run.items())))
+                members = groups.setdefault(key, (settings, run, []))[2]
+                members.append((index, values, loop, x0, time.perf_counter() - start))
+                if len(members) == self.batch:
+                    del groups[key]
+                    inflight.append(runner.submit(evaluate_c_batch, settings, run, members, self.threads))
+                    while len(inflight) > 1 or (inflight and inflight[0].done()):
+                        yield from inflight.popleft().result()
+            for settings, run, members in groups.values():
+                inflight.append(runner.submit(evaluate_c_batch, settings, run, members, self.threads))
+            while inflight:
+                yield from inflight.popleft().result()
+        finally:
+            runner.shutdown(wait=True, cancel_futures=True)
+
+    def close(self):
+        pass
+
+
 class Dask:
     """Runs submitted to a Dask distributed scheduler (``address``) or a ``LocalCluster``."""
 
@@ -207,23 +271,22 @@ class Dask:
 
 
 def check_compute(compute, batch=None):
-    """``compute`` (``--engine``) checked with ``batch``: ``"c"`` needs a C compiler and no ``--batch``
-    (a :class:`ConfigError` naming what to do); nothing is started."""
+    """``compute`` (``--engine``) checked: ``"c"`` needs a C compiler (a :class:`ConfigError` naming
+    what to do); nothing is started. (``batch`` is the runs of one C call with ``"c"``, of one
+    ``vmap`` with ``"jax"``.)"""
     if compute == "jax":
         return
     from ..export.engine import check_engine
 
     check_engine(compute)
-    if batch is not None:
-        raise ConfigError("--batch vmaps runs with JAX (CPU or GPU); --engine c runs each in compiled C: "
-                          "drop --batch, or use --workers / --dask to run the C engine in parallel")
 
 
 def make_engine(workers=None, batch=None, dask=None, compute="jax"):
     """The engine the options ask for (at most one of ``batch`` and ``dask``; ``workers`` sizes
-    the processes or a local Dask cluster). Default: one process per core. ``compute``: what
-    computes each run, ``"jax"`` (default) or ``"c"`` (the compiled C engine, built once per
-    structure in each process or Dask worker; not with ``batch``, which is JAX's ``vmap``)."""
+    the processes or a local Dask cluster, or with ``batch`` and ``compute="c"`` the threads).
+    Default: one process per core. ``compute``: what computes each run, ``"jax"`` (default) or
+    ``"c"`` (the compiled C engine, built once per structure in each process or Dask worker; with
+    ``batch``, :class:`CBatch`: ``batch`` runs per C call on threads of this process)."""
     if batch is not None and dask is not None:
         raise ConfigError("--batch and --dask are alternatives: give one")
     check_horizon_workers(None, workers, "--{}")
@@ -231,6 +294,8 @@ def make_engine(workers=None, batch=None, dask=None, compute="jax"):
     if batch is not None:
         if batch < 1:
             raise ConfigError(f"--batch must be >= 1, got {batch}")
+        if compute == "c":
+            return CBatch(batch, workers or max(1, os.cpu_count() or 1))
         return Batched(batch)
     if dask is not None:
         engine = Dask(dask, workers)

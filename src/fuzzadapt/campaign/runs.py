@@ -5,6 +5,7 @@ settings), so a run is computed the same way in this process, in a worker proces
 worker, and gives the same numbers bit for bit.
 """
 
+import copy
 import dataclasses
 import time
 
@@ -61,10 +62,12 @@ def scenario_for(settings, values):
         if sim.get("record_dt") is not None and sim["record_dt"] < settings.dt:
             sim["record_dt"] = settings.dt
     data = data | {"simulation": sim}
+    if values:
+        data = copy.deepcopy(data)  # one copy, the values set in it
     effective = []
     for path, value in values:
         value = _broadcast(data, path, value)
-        data = set_path(data, path, value, create=schema_allows(data))
+        data = set_path(data, path, value, create=schema_allows(data), copy_data=False)
         effective.append((path, value))
     return data, tuple(effective)
 

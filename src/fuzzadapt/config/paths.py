@@ -191,8 +191,10 @@ def _check_type(path, old, new):
                 _check_type(f"{path}[{i}]", old[0], entry)
 
 
-def set_path(data, path, value, *, create=False):
-    """A copy of ``data`` with ``value`` at ``path``; ``data`` is not changed.
+def set_path(data, path, value, *, create=False, copy_data=True):
+    """A copy of ``data`` with ``value`` at ``path``; ``data`` is not changed (with ``copy_data``
+    False, ``data`` itself is changed and returned: for a caller setting several paths on a copy
+    of its own, which a deep copy per path made cost a campaign's run about a millisecond).
 
     The new value must be of the existing value's kind (number, string, boolean, list, table;
     ints and floats interchangeable; a list's entries as the current entries). A key that does not
@@ -203,7 +205,7 @@ def set_path(data, path, value, *, create=False):
     """
     parts = parse_path(path)
     text = format_path(parts)
-    out = copy.deepcopy(data)
+    out = copy.deepcopy(data) if copy_data else data
     node = _walk(out, parts, text, create)
     last = parts[-1]
     _step(node, last, parts, len(parts) - 1, text, create, last=True)

@@ -312,7 +312,7 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
         check_budget(budget_s, n_train, s.train_horizon, dt)
     check = _check(start, pf.label, dt, s.validate_horizon)
     # the budget is the whole command's: planned from the first measured run, before anything else runs
-    parallel = 1 if batch is not None else max(int(workers or 1), 1)
+    parallel = 1 if batch is not None and compute != "c" else max(int(workers or 1), 1)  # C batches: threads
     # the tuned candidate (with a search), the preset, the paper's laws, each --compare
     configs_n = (3 if s.search else 2) + len(compared)
     n_held_out = len(directions) * validate_samples

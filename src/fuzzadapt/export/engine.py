@@ -71,7 +71,7 @@ from . import translations
 from .translate import UnsupportedPrimitiveError
 from .views import ctype_of
 
-__all__ = ["summarize_c", "simulate_c", "Engine", "engine_for", "require_compiler", "engine_flags", "ENGINES",
+__all__ = ["summarize_c", "summarize_c_batch", "simulate_c", "Engine", "engine_for", "require_compiler", "engine_flags", "ENGINES",
            "check_engine", "prebuild", "capacity", "CACHE_SIZE", "CHUNK_SAMPLES", "DRAW_BLOCK"]
 
 ENGINES = ("jax", "c")
@@ -151,6 +151,8 @@ class Engine:
         self._O = _struct(self.opack.groups, self.opack.sizes)
         self._fn = self.lib.fa_engine_chunk
         self._fn.restype = None
+        self._batch = self.lib.fa_engine_batch
+        self._batch.restype = None
 
     def params(self, leaves):
         """The C params struct of these parameter leaves (kept across calls of one run)."""
@@ -161,9 +163,46 @@ class Engine:
         inputs = _fill(self._I, self.ipack, self.ipack.pack(leaves))
         out = self._O()
         self._fn(ctypes.byref(params), ctypes.byref(inputs), ctypes.byref(out))
+        return self._unpack(out)
+
+    def call_batch(self, params, leaves, threads=1):
+        """:meth:`call` for many runs: ``params`` and ``leaves`` one per run; their outputs, in
+        order. The runs go to ``fa_engine_batch`` in slices of a few runs, ``threads`` slices at a
+        time on threads of this process (ctypes lets go of the GIL for the call, so the slices run
+        on as many cores; the chunk function writes only its own locals and outputs). Slices of
+        a few runs, not one per thread, so that a thread whose runs diverged early takes more."""
+        n = len(params)
+        size = max(1, n // (4 * max(threads, 1)))
+        slices = [range(i, min(i + size, n)) for i in range(0, n, size)]
+
+        def run(part):
+            m = len(part)
+            p = (self._P * m)(*(params[i] for i in part))
+            inp = (self._I * m)(*(_fill(self._I, self.ipack, self.ipack.pack(leaves[i])) for i in part))
+            out = (self._O * m)()
+            self._batch(ctypes.c_int(m), p, inp, out)
+            return [self._unpack(o) for o in out]
+
+        if threads <= 1 or len(slices) == 1:
+            return [r for part in slices for r in run(part)]
+        return [r for done in _pool(threads).map(run, slices) for r in done]
+
+    def _unpack(self, out):
         flats = tuple(np.ctypeslib.as_array(getattr(out, group_name(g)))[:n].copy()
                       for g, n in zip(self.opack.groups, self.opack.sizes))
         return jax.tree_util.tree_unflatten(self.otree, self.opack.unpack(flats))
+
+
+_POOLS = {}
+
+
+def _pool(threads):
+    """A thread pool of ``threads`` threads, kept for the process (a campaign's batches reuse it)."""
+    import concurrent.futures
+
+    if threads not in _POOLS:
+        _POOLS[threads] = concurrent.futures.ThreadPoolExecutor(threads, thread_name_prefix="fuzzadapt-c")
+    return _POOLS[threads]
 
 
 def _source(closed, ppack, ipack, opack):
@@ -185,10 +224,15 @@ def _source(closed, ppack, ipack, opack):
                      + [f"outputs->{group_name(g)}" for g in opack.groups])
     sig = ("void fa_engine_chunk(const fa_engine_params *params, const fa_engine_inputs *inputs, "
            "fa_engine_outputs *outputs)")
+    batch = ("void fa_engine_batch(int n, const fa_engine_params *params, const fa_engine_inputs *inputs, "
+             "fa_engine_outputs *outputs)")
     return "\n".join(["#include <math.h>", "#include <stdint.h>", "#include <string.h>", "",
                       "typedef double fa_real;", "#define FA_M(fn) fn", "#define FA_C(x) ((fa_real)(x))", ""]
                      + structs + helper_text(helpers) + [d for _, d in statics.values()] + [body]
-                     + [f"{sig};", f"{sig}\n{{\n    fa_engine_run({call});\n}}\n"])
+                     + [f"{sig};", f"{sig}\n{{\n    fa_engine_run({call});\n}}\n",
+                        "/* n runs, one after another: run r reads params[r] and inputs[r], writes outputs[r] */",
+                        f"{batch};", f"{batch}\n{{\n    for (int r = 0; r < n; ++r)\n"
+                        "        fa_engine_chunk(params + r, inputs + r, outputs + r);\n}\n"])
 
 
 def _shapes(leaves):
@@ -316,7 +360,7 @@ def summarize_c(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, windo
                 band=summary.DEFAULT_BAND, bounds=None, directory=None):
     """:func:`fuzzadapt.simulation.summary.summarize` run by the compiled C engine: the same
     arguments, the same metrics (a dict of per-output arrays and scalars)."""
-    stride, total, bounds, carry = summary._prepare(system, x0, t_final, dt, t0, record_dt, bounds)
+    stride, total, bounds, carry = summary._prepare(system, x0, t_final, dt, t0, record_dt, bounds, host=True)
     win = summary.judging_window(t_final, window, control_from, band)
     acc = summary.summary_init(system)
     engine = engine_for(system, bounds, win, t0, dt, carry, acc, stride, directory=directory)
@@ -328,6 +372,44 @@ def summarize_c(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, windo
         carry, acc = engine.call(params, jax.tree_util.tree_leaves((carry, acc, np.asarray(total), np.asarray(todo),
                                                                      draws)))
     return summary.summary_values(acc, carry, bounds, win, completed=int(acc["intervals"]) == total)
+
+
+def summarize_c_batch(systems, x0s, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, window=None, control_from=1.0,
+                      band=summary.DEFAULT_BAND, bounds=None, threads=None, directory=None):
+    """:func:`summarize_c` for many runs of one horizon and step: one C call per chunk runs all
+    of them (``fa_engine_batch``, :meth:`Engine.call_batch`), on ``threads`` threads of this
+    process (default one per core). Runs of different structures (a drawn delay that lengthens
+    the history, another controller) go to their own builds. The same metrics as
+    :func:`summarize_c` run by run, bit for bit; one dict per run, in order."""
+    threads = threads or max(1, os.cpu_count() or 1)
+    win = summary.judging_window(t_final, window, control_from, band)
+    runs, groups = [], {}
+    for system, x0 in zip(systems, x0s):
+        stride, total, bounds_, carry = summary._prepare(system, x0, t_final, dt, t0, record_dt, bounds, host=True)
+        acc = summary.summary_init(system)
+        engine = engine_for(system, bounds_, win, t0, dt, carry, acc, stride, directory=directory)
+        params = engine.params(jax.tree_util.tree_leaves(_params(system, bounds_, win, t0, dt)))
+        groups.setdefault(id(engine), (engine, []))[1].append(len(runs))
+        runs.append({"system": system, "stride": stride, "total": total, "bounds": bounds_, "carry": carry,
+                     "acc": acc, "params": params})
+    for engine, members in groups.values():
+        cap = capacity(runs[members[0]]["stride"])
+        going = members
+        while going:
+            todo = [min(cap, runs[i]["total"] - int(runs[i]["acc"]["intervals"])) for i in going]
+            leaves = []
+            for i, n in zip(going, todo):
+                r = runs[i]
+                draws = _draws(r["system"], r["carry"]["k"], cap * r["stride"] + 2, n * r["stride"])
+                leaves.append(jax.tree_util.tree_leaves((r["carry"], r["acc"], np.asarray(r["total"]), np.asarray(n),
+                                                         draws)))
+            outs = engine.call_batch([runs[i]["params"] for i in going], leaves, threads)
+            for i, (carry, acc) in zip(going, outs):
+                runs[i]["carry"], runs[i]["acc"] = carry, acc
+            going = [i for i in going if int(runs[i]["acc"]["intervals"]) < runs[i]["total"]
+                     and bool(runs[i]["acc"]["alive"])]
+    return [summary.summary_values(r["acc"], r["carry"], r["bounds"], win,
+                                   completed=int(r["acc"]["intervals"]) == r["total"]) for r in runs]
 
 
 def prebuild(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, window=None, control_from=1.0,

@@ -75,11 +75,12 @@ def run_settings(t_final, dt, t0=0.0, record_dt=None):
     return stride, n_steps, n_steps // stride + 1
 
 
-def initial_carry(system, x0, t0, dt, t_final):
+def initial_carry(system, x0, t0, dt, t_final, host=False):
     """The loop state at ``t0``: plant, actuator and controller states, the history buffer, and
     where they apply the held control, the actuator's last input (0: at rest) and the
     estimator's state: ``initial_state(y_0)`` then one update with ``y_0``, the first sample's
-    measurement (:mod:`.step`)."""
+    measurement (:mod:`.step`). On the device (:func:`strong`), or with ``host`` as NumPy arrays
+    of the same dtypes (the compiled C engine packs them: no device copies)."""
     x0 = jnp.asarray(x0, dtype=float)
     n = system.plant.n_states
     if x0.shape != (n,):
@@ -100,7 +101,7 @@ def initial_carry(system, x0, t0, dt, t_final):
         carry["estimator"] = system.estimator.update(system.estimator.initial_state(y0), y0, jnp.asarray(float(dt)))
     if system.delay is not None:
         carry["history"] = history.empty(history_rows(system, t0, dt, t_final), n)
-    return strong(carry)
+    return jax.tree_util.tree_map(np.array, carry) if host else strong(carry)
 
 
 def history_rows(system, t0, dt, t_final):

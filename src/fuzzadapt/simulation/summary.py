@@ -124,10 +124,17 @@ def _at_limit(cond, v, u, v_prev, dt):
 
 
 def summary_chunk(system, bounds, window, t0, dt, stride, n_intervals, carry, acc, total):
-    """Advance up to ``n_intervals`` record intervals of ``stride`` steps (``stride`` static;
-    ``n_intervals`` static here, traced in the compiled C engine's call, a while loop there) from
+    """Advance up to ``n_intervals`` record intervals of ``stride`` steps (``stride`` static) from
     ``carry``, accumulating the metrics in ``acc``; a run whose ``intervals`` reached ``total`` or
-    that failed is left as it is. Returns ``(carry, acc)``. Pure: ``jax.vmap`` batches it."""
+    that failed is left as it is. Returns ``(carry, acc)``. Pure: ``jax.vmap`` batches it.
+
+    ``n_intervals`` static (a Python int: the JAX engine, ``vmap``, gradients) is a loop of that
+    many intervals, a scan reverse-mode differentiation can go through; the JAX driver checks
+    between its calls of :data:`CHUNK_INTERVALS` whether the run is still going. Traced (the
+    compiled C engine's call, whose chunk holds up to 200 000 samples: a whole run) it is a
+    while loop that stops at the first interval where the run no longer advances: a run that
+    diverged at 0.7 s of a 60 s horizon no longer computes the other 59 s (their intervals change
+    nothing the metrics read: the carry and accumulators are held, only a delay history moves)."""
     p = system.plant.p
 
     def interval(_, state):
@@ -163,7 +170,19 @@ def summary_chunk(system, bounds, window, t0, dt, stride, n_intervals, carry, ac
         }
         return carry, merged
 
-    return jax.lax.fori_loop(0, n_intervals, interval, (carry, acc))
+    if isinstance(n_intervals, int):
+        return jax.lax.fori_loop(0, n_intervals, interval, (carry, acc))
+
+    def going(state):
+        i, (_, a) = state
+        return (i < n_intervals) & a["alive"] & (a["intervals"] < total)
+
+    def next_interval(state):
+        i, pair = state
+        return i + 1, interval(i, pair)
+
+    start = jnp.zeros((), jnp.result_type(n_intervals))
+    return jax.lax.while_loop(going, next_interval, (start, (carry, acc)))[1]
 
 
 summary_chunk_jit = jax.jit(summary_chunk, static_argnames=("stride", "n_intervals"))
@@ -241,12 +260,12 @@ def judging_window(t_final, window=None, control_from=1.0, band=DEFAULT_BAND):
     return w0, w1, float(control_from), band
 
 
-def _prepare(system, x0, t_final, dt, t0, record_dt, bounds):
+def _prepare(system, x0, t_final, dt, t0, record_dt, bounds, host=False):
     from .driver import initial_carry, run_settings
 
     stride, n_steps, _ = run_settings(t_final, dt, t0, record_dt)
     bounds = divergence.resolve_bounds(system.controller, bounds)
-    return stride, n_steps // stride, bounds, initial_carry(system, x0, t0, dt, t_final)
+    return stride, n_steps // stride, bounds, initial_carry(system, x0, t0, dt, t_final, host=host)
 
 
 def summarize(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, window=None, control_from=1.0,
