@@ -105,6 +105,34 @@ def test_a_batch_in_one_c_call_gives_each_run_s_metrics_bit_for_bit(robot_deadzo
     assert len(batch) == len(runs) and not batch[2]["success"] and batch[0]["success"]
     for (system, start), got in zip(runs, batch):
         _same_metrics(got, summarize_c(system, start, **kw))
+    # a delay plant, whose chunk holds its 1.4 MB history on the stack, on the pool's threads
+    delayed, d0 = build(load_scenario("delay-deadzone"))
+    d0 = np.asarray(d0, dtype=float)
+    kw = dict(t_final=0.05, dt=load_scenario("delay-deadzone").simulation.dt, window=(0.0, 0.05))
+    batch = summarize_c_batch([delayed] * 3, [d0, d0 * 0.5, d0 * 1.2], threads=2, **kw)
+    for start, got in zip([d0, d0 * 0.5, d0 * 1.2], batch):
+        _same_metrics(got, summarize_c(delayed, start, **kw))
+
+
+def test_a_batch_runs_on_threads_whose_stacks_hold_the_chunk_s_arrays():
+    """The pool's threads get the stack the chunk function needs (its delay history, 1.4 MB, is
+    on the stack), whatever a thread gets by default: with 512 KiB (macOS's default for a
+    thread) the delay plant's batch crashed with SIGSEGV before. In a subprocess, so a crash is
+    this test's failure."""
+    import subprocess
+    import sys
+
+    script = (
+        "import threading, numpy as np\n"
+        "from fuzzadapt.config import build, load_scenario\n"
+        "from fuzzadapt.export.engine import summarize_c_batch\n"
+        "sc = load_scenario('delay-deadzone'); loop, x0 = build(sc)\n"
+        "threading.stack_size(512 * 1024)\n"
+        "b = summarize_c_batch([loop] * 4, [x0] * 4, t_final=0.05, dt=sc.simulation.dt, window=(0.0, 0.05), threads=2)\n"
+        "print(b[0]['message'])\n")
+    r = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, (r.returncode, r.stderr[-2000:])
+    assert r.stdout.strip().endswith("completed")
 
 
 def test_sweep_engine_c_in_batches_gives_the_table_run_by_run():

@@ -168,9 +168,10 @@ class Engine:
     def call_batch(self, params, leaves, threads=1):
         """:meth:`call` for many runs: ``params`` and ``leaves`` one per run; their outputs, in
         order. The runs go to ``fa_engine_batch`` in slices of a few runs, ``threads`` slices at a
-        time on threads of this process (ctypes lets go of the GIL for the call, so the slices run
-        on as many cores; the chunk function writes only its own locals and outputs). Slices of
-        a few runs, not one per thread, so that a thread whose runs diverged early takes more."""
+        time on a pool of threads of this process (:func:`_pool`; ctypes lets go of the GIL for
+        the call, so the slices run on as many cores, and the chunk function writes only its own
+        locals and outputs). Slices of a few runs, not one per thread, so that a thread whose
+        runs diverged early takes more."""
         n = len(params)
         size = max(1, n // (4 * max(threads, 1)))
         slices = [range(i, min(i + size, n)) for i in range(0, n, size)]
@@ -183,9 +184,11 @@ class Engine:
             self._batch(ctypes.c_int(m), p, inp, out)
             return [self._unpack(o) for o in out]
 
-        if threads <= 1 or len(slices) == 1:
-            return [r for part in slices for r in run(part)]
-        return [r for done in _pool(threads).map(run, slices) for r in done]
+        # the chunk function keeps its loop's arrays on the stack (a delay history, 1.4 MB on
+        # delay-deadzone, twice): the pool's threads get the main thread's 8 MiB and room for
+        # those, also for one thread (the caller may itself be a thread with a small stack)
+        need = 8 * 2**20 + 4 * (ctypes.sizeof(self._I) + ctypes.sizeof(self._O))
+        return [r for done in _pool(max(threads, 1), need).map(run, slices) for r in done]
 
     def _unpack(self, out):
         flats = tuple(np.ctypeslib.as_array(getattr(out, group_name(g)))[:n].copy()
@@ -193,16 +196,33 @@ class Engine:
         return jax.tree_util.tree_unflatten(self.otree, self.opack.unpack(flats))
 
 
-_POOLS = {}
+_POOLS = {}  # threads -> (stack bytes, pool)
 
 
-def _pool(threads):
-    """A thread pool of ``threads`` threads, kept for the process (a campaign's batches reuse it)."""
+def _pool(threads, stack):
+    """A pool of ``threads`` threads with at least ``stack`` bytes of stack each, kept for the
+    process (a campaign's batches reuse it; a larger need replaces it). The threads are started
+    here, under ``threading.stack_size`` (a thread's stack is otherwise the platform's default:
+    2 MiB where the stack limit is unlimited, 512 KiB on macOS), which is then put back."""
     import concurrent.futures
+    import threading
 
-    if threads not in _POOLS:
-        _POOLS[threads] = concurrent.futures.ThreadPoolExecutor(threads, thread_name_prefix="fuzzadapt-c")
-    return _POOLS[threads]
+    stack = -(-int(stack) // 2**20) * 2**20
+    held = _POOLS.get(threads)
+    if held is not None and held[0] >= stack:
+        return held[1]
+    if held is not None:
+        held[1].shutdown(wait=True)
+    before = threading.stack_size(stack)
+    try:
+        pool = concurrent.futures.ThreadPoolExecutor(threads, thread_name_prefix="fuzzadapt-c")
+        started = threading.Barrier(threads)
+        for f in [pool.submit(started.wait, 60) for _ in range(threads)]:  # each submit starts a thread
+            f.result()
+    finally:
+        threading.stack_size(before)
+    _POOLS[threads] = (stack, pool)
+    return pool
 
 
 def _source(closed, ppack, ipack, opack):
