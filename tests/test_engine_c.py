@@ -117,8 +117,8 @@ def test_a_batch_in_one_c_call_gives_each_run_s_metrics_bit_for_bit(robot_deadzo
 def test_a_batch_runs_on_threads_whose_stacks_hold_the_chunk_s_arrays():
     """The pool's threads get the stack the chunk function needs (its delay history, 1.4 MB, is
     on the stack), whatever a thread gets by default: with 512 KiB (macOS's default for a
-    thread) the delay plant's batch crashed with SIGSEGV before. In a subprocess, so a crash is
-    this test's failure."""
+    thread) the delay plant's batch crashed with SIGSEGV before, and so did one run called from
+    such a thread (a Dask worker's task). In a subprocess, so a crash is this test's failure."""
     import subprocess
     import sys
 
@@ -128,11 +128,15 @@ def test_a_batch_runs_on_threads_whose_stacks_hold_the_chunk_s_arrays():
         "from fuzzadapt.export.engine import summarize_c_batch\n"
         "sc = load_scenario('delay-deadzone'); loop, x0 = build(sc)\n"
         "threading.stack_size(512 * 1024)\n"
-        "b = summarize_c_batch([loop] * 4, [x0] * 4, t_final=0.05, dt=sc.simulation.dt, window=(0.0, 0.05), threads=2)\n"
-        "print(b[0]['message'])\n")
+        "kw = dict(t_final=0.05, dt=sc.simulation.dt, window=(0.0, 0.05))\n"
+        "b = summarize_c_batch([loop] * 4, [x0] * 4, threads=2, **kw)\n"
+        "print(b[0]['message'])\n"
+        "from fuzzadapt.export.engine import summarize_c\n"  # one run from a thread of 512 KiB (a Dask task's)
+        "t = threading.Thread(target=lambda: print(summarize_c(loop, x0, **kw)['message']))\n"
+        "t.start(); t.join()\n")
     r = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, (r.returncode, r.stderr[-2000:])
-    assert r.stdout.strip().endswith("completed")
+    assert r.stdout.split() == ["completed", "completed"], r.stdout
 
 
 def test_sweep_engine_c_in_batches_gives_the_table_run_by_run():

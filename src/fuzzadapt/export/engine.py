@@ -52,6 +52,7 @@ and polynomial are its own, not libm's.)
 import ctypes
 import dataclasses
 import os
+import threading
 import time
 
 from .. import _jax  # noqa: F401  (float64)
@@ -159,7 +160,11 @@ class Engine:
         return _fill(self._P, self.ppack, self.ppack.pack(leaves))
 
     def call(self, params, leaves):
-        """One call of the C chunk on the input leaves: the output leaves (NumPy)."""
+        """One call of the C chunk on the input leaves: the output leaves (NumPy). Called from a
+        thread other than the main one (a Dask worker's task, a user's thread), the call runs on
+        a thread of :func:`_pool` with the stack it needs (:meth:`call_batch`)."""
+        if threading.current_thread() is not threading.main_thread():
+            return self.call_batch([params], [leaves], 1)[0]
         inputs = _fill(self._I, self.ipack, self.ipack.pack(leaves))
         out = self._O()
         self._fn(ctypes.byref(params), ctypes.byref(inputs), ctypes.byref(out))
@@ -205,7 +210,6 @@ def _pool(threads, stack):
     here, under ``threading.stack_size`` (a thread's stack is otherwise the platform's default:
     2 MiB where the stack limit is unlimited, 512 KiB on macOS), which is then put back."""
     import concurrent.futures
-    import threading
 
     stack = -(-int(stack) // 2**20) * 2**20
     held = _POOLS.get(threads)
