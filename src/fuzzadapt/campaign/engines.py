@@ -270,10 +270,9 @@ class Dask:
             self.cluster.close()
 
 
-def check_compute(compute, batch=None):
+def check_compute(compute):
     """``compute`` (``--engine``) checked: ``"c"`` needs a C compiler (a :class:`ConfigError` naming
-    what to do); nothing is started. (``batch`` is the runs of one C call with ``"c"``, of one
-    ``vmap`` with ``"jax"``.)"""
+    what to do); nothing is started."""
     if compute == "jax":
         return
     from ..export.engine import check_engine
@@ -290,7 +289,7 @@ def make_engine(workers=None, batch=None, dask=None, compute="jax"):
     if batch is not None and dask is not None:
         raise ConfigError("--batch and --dask are alternatives: give one")
     check_horizon_workers(None, workers, "--{}")
-    check_compute(compute, batch)
+    check_compute(compute)
     if batch is not None:
         if batch < 1:
             raise ConfigError(f"--batch must be >= 1, got {batch}")

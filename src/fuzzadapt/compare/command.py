@@ -38,7 +38,7 @@ def compare_command(spec, out, *, workers=None, batch=None, dask=None, quick=Fal
         raise ConfigError("--batch and --dask are alternatives: give one")
     if Path(out).exists() and not Path(out).is_dir():
         raise ConfigError(f"--out: `{out}` is not a folder")
-    check_compute(engine, batch)  # a compiler for --engine c, and not with --batch
+    check_compute(engine)  # a compiler for --engine c
     compare = load_compare_spec(spec)
     check_docs(docs, region_names(compare), quick)
     started = now()

@@ -288,7 +288,7 @@ def design(source, *, dt=DEFAULT_DT, budget="3m", settings=None, workers=2, batc
     from .outputs import load_text
 
     began, load = clock(), load_text()
-    check_compute(compute, batch)
+    check_compute(compute)
     dt = check_dt(dt)
     budget_s = parse_budget(budget)
     s = dataclasses.replace(settings or Settings(), dt=dt, budget_s=budget_s)
