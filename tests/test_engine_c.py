@@ -265,6 +265,31 @@ def test_a_loop_carry_nothing_reads_afterwards_is_not_copied(c_cache):
     np.testing.assert_array_equal(out, np.asarray(_nested_buffer_loop(jnp.asarray(x))))
 
 
+def _all_finite_of_parts(x):
+    """The divergence judge's check, ``all(isfinite(concatenate(parts)))``, of parts that are views
+    and an expression (x[3:5] * 2 overflows for 1e308)."""
+    parts = [x[:3], x[3:5] * 2.0, x[5:]]
+    return jnp.stack([jnp.all(jnp.isfinite(jnp.concatenate(parts))).astype(x.dtype), jnp.sum(x[:1])])
+
+
+def test_the_judge_s_finiteness_check_is_isfinite_on_every_value(c_cache):
+    """The split ``all(isfinite(...))`` is translated as ``(x - x) == 0`` and-ed into an integer
+    (export/primitives/reductions.py): the same answer as NumPy's ``isfinite`` on the largest
+    double, -0.0, a subnormal, infinities, NaN and an overflow inside the expression."""
+    ok = np.array([1.0, -0.0, 5e-324, np.finfo(float).max / 2, -3.0, np.finfo(float).max, 7.0, -1e-300])
+    cases = [ok]
+    for where, value in [(0, np.inf), (4, -np.inf), (7, np.nan), (3, 1e308), (6, -np.nan), (5, np.inf)]:
+        bad = ok.copy()
+        bad[where] = value
+        cases.append(bad)
+    for x in cases:
+        body, out = _run_in_c(_all_finite_of_parts, x, "finite", c_cache)
+        assert "finite" in body and "isfinite" not in body, body
+        with np.errstate(over="ignore"):
+            expected = np.all(np.isfinite(np.concatenate([x[:3], x[3:5] * 2.0, x[5:]])))
+        assert out[0] == float(expected), (x, out)
+
+
 def _constant_in_a_loop(x):
     """A loop constant that the body updates (a new array each pass, never the constant itself)."""
     big = x * 2.0

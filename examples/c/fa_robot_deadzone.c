@@ -368,7 +368,7 @@ static void fa_robot_deadzone_law(const fa_robot_deadzone_params *params, const 
     fa_real v5[2];  /* 7 stack */
     v5[0] = v3;
     v5[1] = v4;
-    /* nussbaum.py:31 (_n3) */
+    /* nussbaum.py:30 (_n3) */
     fa_real v6 = (FA_C(1.5707963267948966) * state->zeta);  /* 8 mul */
     fa_real v7 = FA_M(cos)(v6);  /* 9 cos */
     fa_real v8 = (state->zeta * state->zeta);  /* 10 integer_pow */
@@ -474,7 +474,7 @@ static void fa_robot_deadzone_law(const fa_robot_deadzone_params *params, const 
     fa_real v133 = (params->controller_modifications_zeta_gain * v132);  /* 172 mul */
     fa_real v134 = (params->controller_modifications_leak_zeta * state->zeta);  /* 173 mul */
     fa_real v135 = (v133 - v134);  /* 174 sub */
-    /* controllers/update.py:60 (_euler.<locals>.one.<locals>.<lambda>) */
+    /* controllers/update.py:67 (_euler.<locals>.one.<locals>.<lambda>) */
     /* v138: written into next->k0 */
     /* with controllers/base.py:187 (ControllerMixin.sequential) */
     for (int i0 = 0; i0 < 2; ++i0) {
@@ -641,82 +641,82 @@ static void fa_robot_deadzone_law(const fa_robot_deadzone_params *params, const 
     fa_real v230 = (verdict_226 ? inp[s225] : v211);  /* 255.0 select_n */
     uint8_t v231 = (verdict_226 ? 0 : v212);  /* 256.0 select_n */
     /* simulation/divergence.py:99 (_leaves_finite) */
-    uint8_t v232 = 1;  /* 260 reduce_and (of is_finite of the concatenation, part by part) */
+    int64_t finite232 = 1;  /* 260 reduce_and (of is_finite of the concatenation, part by part) */
     for (int i0 = 0; i0 < 2; ++i0) {
-        v232 = (v232 & ((uint8_t)(isfinite(next->k0[i0]) != 0)));
+        finite232 &= (int64_t)((next->k0[i0] - next->k0[i0]) == 0);
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v232 = (v232 & ((uint8_t)(isfinite(next->theta_0_chunks_0[i0]) != 0)));
+        finite232 &= (int64_t)((next->theta_0_chunks_0[i0] - next->theta_0_chunks_0[i0]) == 0);
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v232 = (v232 & ((uint8_t)(isfinite(next->theta_0_chunks_1[i0]) != 0)));
+        finite232 &= (int64_t)((next->theta_0_chunks_1[i0] - next->theta_0_chunks_1[i0]) == 0);
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v232 = (v232 & ((uint8_t)(isfinite(next->theta_0_chunks_2[i0]) != 0)));
+        finite232 &= (int64_t)((next->theta_0_chunks_2[i0] - next->theta_0_chunks_2[i0]) == 0);
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v232 = (v232 & ((uint8_t)(isfinite(next->theta_0_chunks_3[i0]) != 0)));
+        finite232 &= (int64_t)((next->theta_0_chunks_3[i0] - next->theta_0_chunks_3[i0]) == 0);
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v232 = (v232 & ((uint8_t)(isfinite(next->theta_0_chunks_4[i0]) != 0)));
+        finite232 &= (int64_t)((next->theta_0_chunks_4[i0] - next->theta_0_chunks_4[i0]) == 0);
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v232 = (v232 & ((uint8_t)(isfinite(next->theta_0_chunks_5[i0]) != 0)));
+        finite232 &= (int64_t)((next->theta_0_chunks_5[i0] - next->theta_0_chunks_5[i0]) == 0);
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v232 = (v232 & ((uint8_t)(isfinite(next->theta_0_chunks_6[i0]) != 0)));
+        finite232 &= (int64_t)((next->theta_0_chunks_6[i0] - next->theta_0_chunks_6[i0]) == 0);
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v232 = (v232 & ((uint8_t)(isfinite(next->theta_0_chunks_7[i0]) != 0)));
+        finite232 &= (int64_t)((next->theta_0_chunks_7[i0] - next->theta_0_chunks_7[i0]) == 0);
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v232 = (v232 & ((uint8_t)(isfinite(next->theta_0_chunks_8[i0]) != 0)));
+        finite232 &= (int64_t)((next->theta_0_chunks_8[i0] - next->theta_0_chunks_8[i0]) == 0);
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v232 = (v232 & ((uint8_t)(isfinite(next->theta_1_chunks_0[i0]) != 0)));
+        finite232 &= (int64_t)((next->theta_1_chunks_0[i0] - next->theta_1_chunks_0[i0]) == 0);
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v232 = (v232 & ((uint8_t)(isfinite(next->theta_1_chunks_1[i0]) != 0)));
+        finite232 &= (int64_t)((next->theta_1_chunks_1[i0] - next->theta_1_chunks_1[i0]) == 0);
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        v232 = (v232 & ((uint8_t)(isfinite(next->theta_1_chunks_2[i0]) != 0)));
+        finite232 &= (int64_t)((next->theta_1_chunks_2[i0] - next->theta_1_chunks_2[i0]) == 0);
     }
-    uint8_t v246 = (isfinite(v176) != 0);  /* 260 reduce_and (of is_finite of the concatenation, part by part) */
-    v232 = (v232 & v246);
+    finite232 &= (int64_t)((v176 - v176) == 0);
+    uint8_t v233 = (finite232 != 0);  /* 260 reduce_and (of is_finite of the concatenation, part by part) */
     /* simulation/divergence.py:157 (first_of.<locals>.<genexpr>) */
-    int64_t v247 = (v232 ? 0 : 4);  /* 261.0 select_n */
-    int64_t v248 = 0;  /* 262.0 select_n */
-    fa_real v249 = FA_C(NAN);  /* 264.0 select_n */
-    uint8_t v250 = 1;  /* 265.0 select_n */
+    int64_t v234 = (v233 ? 0 : 4);  /* 261.0 select_n */
+    int64_t v235 = 0;  /* 262.0 select_n */
+    fa_real v236 = FA_C(NAN);  /* 264.0 select_n */
+    uint8_t v237 = 1;  /* 265.0 select_n */
     /* simulation/divergence.py:74 (Verdict.ok) */
-    uint8_t v251 = (v227 == 0);  /* 271 eq */
+    uint8_t v238 = (v227 == 0);  /* 271 eq */
     /* simulation/divergence.py:156 (first_of) */
-    uint8_t use_first_252 = (!v251);  /* 272 not */
+    uint8_t use_first_239 = (!v238);  /* 272 not */
     /* simulation/divergence.py:157 (first_of.<locals>.<genexpr>) */
-    int64_t v253 = (use_first_252 ? v227 : v247);  /* 273.0 select_n */
-    int64_t v254 = (use_first_252 ? v228 : v248);  /* 274.0 select_n */
-    int64_t v255 = (use_first_252 ? v229 : v248);  /* 275.1 select_n */
-    fa_real v256 = (use_first_252 ? v230 : v249);  /* 276.0 select_n */
-    uint8_t v257 = (use_first_252 ? v231 : v250);  /* 277.0 select_n */
-    /* online/law.py:134 (law_function.<locals>.law.<locals>.<listcomp>) */
-    fa_real flat_258 = ((fa_real)v253);  /* 278 convert_element_type */
-    fa_real flat_259 = ((fa_real)v254);  /* 279 convert_element_type */
-    fa_real flat_260 = ((fa_real)v255);  /* 280 convert_element_type */
-    fa_real flat_261 = ((fa_real)v257);  /* 281 convert_element_type */
-    /* online/law.py:134 (law_function.<locals>.law) */
-    fa_real flat_262[5];  /* 282 stack */
-    flat_262[0] = flat_258;
-    flat_262[1] = flat_259;
-    flat_262[2] = flat_260;
-    flat_262[3] = v256;
-    flat_262[4] = flat_261;
+    int64_t v240 = (use_first_239 ? v227 : v234);  /* 273.0 select_n */
+    int64_t v241 = (use_first_239 ? v228 : v235);  /* 274.0 select_n */
+    int64_t v242 = (use_first_239 ? v229 : v235);  /* 275.1 select_n */
+    fa_real v243 = (use_first_239 ? v230 : v236);  /* 276.0 select_n */
+    uint8_t v244 = (use_first_239 ? v231 : v237);  /* 277.0 select_n */
+    /* online/law.py:135 (law_function.<locals>.law.<locals>.<listcomp>) */
+    fa_real flat_245 = ((fa_real)v240);  /* 278 convert_element_type */
+    fa_real flat_246 = ((fa_real)v241);  /* 279 convert_element_type */
+    fa_real flat_247 = ((fa_real)v242);  /* 280 convert_element_type */
+    fa_real flat_248 = ((fa_real)v244);  /* 281 convert_element_type */
     /* online/law.py:135 (law_function.<locals>.law) */
-    /* v263: written into out */
+    fa_real flat_249[5];  /* 282 stack */
+    flat_249[0] = flat_245;
+    flat_249[1] = flat_246;
+    flat_249[2] = flat_247;
+    flat_249[3] = v243;
+    flat_249[4] = flat_248;
+    /* online/law.py:136 (law_function.<locals>.law) */
+    /* v250: written into out */
     for (int i0 = 0; i0 < 2; ++i0) {
         out[i0] = v62[i0];
     }
     for (int i0 = 0; i0 < 5; ++i0) {
-        out[i0 + 2] = flat_262[i0];
+        out[i0 + 2] = flat_249[i0];
     }
     /* the results */
     next->zeta = v176;
