@@ -1,9 +1,10 @@
-"""Where a campaign's runs are computed: one interface, four engines.
+"""Where a campaign's runs are computed: one interface, five engines.
 
 - :class:`Inline`: in this process, one run after another;
 - :class:`Processes`: N worker processes on this machine (``concurrent.futures``, spawned);
 - :class:`Batched`: runs that share a structure (same shapes and static choices) ``vmap``ped B at
   a time on whatever device JAX has (CPU here; a GPU with a CUDA build of JAX: the same code);
+- :class:`CBatch`: B runs per call of the compiled C engine, on N threads of this process;
 - :class:`Dask`: a Dask distributed cluster: an existing scheduler (``tcp://host:8786``) or a
   ``LocalCluster`` of worker processes (``"local"``). This is how a campaign outgrows one machine.
 
