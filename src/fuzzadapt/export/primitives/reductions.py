@@ -146,9 +146,9 @@ def _all_finite(tr, dtype, parts):
     every record interval) as ``(x - x) == 0`` and-ed into a 64-bit integer: ``x - x`` is 0 for a
     finite ``x`` and NaN for an infinite or NaN one (ISO C keeps it; only ``-ffinite-math-only``
     would fold it), the same answer as ``isfinite``, and the loop vectorises lane for lane. The
-    ``uint8`` and of ``isfinite`` packed each comparison into bytes first: a quarter of the
-    recommended robot law's samples at stride 1 (``perf annotate``); measured A/B in one
-    process, 0.70 -> 0.62 µs a sample (medians of 9), the same outputs bit for bit."""
+    ``uint8`` and of ``isfinite`` packed each comparison into bytes first. Measured A/B in one
+    process on the recommended robot law at one sample per record interval: 0.70 -> 0.62 µs a
+    sample (medians of 9), the same outputs bit for bit."""
     acc = tr.declare(np.dtype(np.int64), (), hint="finite", init="1")
     for part in parts:
         if not part.size:
