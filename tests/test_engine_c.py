@@ -273,9 +273,9 @@ def _all_finite_of_parts(x):
 
 
 def test_the_judge_s_finiteness_check_is_isfinite_on_every_value(c_cache):
-    """The split ``all(isfinite(...))`` is translated as ``(x - x) == 0`` and-ed into an integer
-    (export/primitives/reductions.py): the same answer as NumPy's ``isfinite`` on the largest
-    double, -0.0, a subnormal, infinities, NaN and an overflow inside the expression."""
+    """The split ``all(isfinite(...))`` is and-ed into a 64-bit integer (a boolean reduction of
+    parts, export/primitives/reductions.py): the same answer as NumPy's ``isfinite`` on the
+    largest double, -0.0, a subnormal, infinities, NaN and an overflow inside the expression."""
     ok = np.array([1.0, -0.0, 5e-324, np.finfo(float).max / 2, -3.0, np.finfo(float).max, 7.0, -1e-300])
     cases = [ok]
     for where, value in [(0, np.inf), (4, -np.inf), (7, np.nan), (3, 1e308), (6, -np.nan), (5, np.inf)]:
@@ -284,7 +284,7 @@ def test_the_judge_s_finiteness_check_is_isfinite_on_every_value(c_cache):
         cases.append(bad)
     for x in cases:
         body, out = _run_in_c(_all_finite_of_parts, x, "finite", c_cache)
-        assert "finite" in body and "isfinite" not in body, body
+        assert re.search(r"int64_t acc\d+ = \(~0\);", body) and re.search(r"acc\d+ = \(acc\d+ & \(\(int64_t\)", body), body
         with np.errstate(over="ignore"):
             expected = np.all(np.isfinite(np.concatenate([x[:3], x[3:5] * 2.0, x[5:]])))
         assert out[0] == float(expected), (x, out)

@@ -641,82 +641,83 @@ static void fa_robot_deadzone_law(const fa_robot_deadzone_params *params, const 
     fa_real v230 = (verdict_226 ? inp[s225] : v211);  /* 255.0 select_n */
     uint8_t v231 = (verdict_226 ? 0 : v212);  /* 256.0 select_n */
     /* simulation/divergence.py:99 (_leaves_finite) */
-    int64_t finite232 = 1;  /* 260 reduce_and (of is_finite of the concatenation, part by part) */
+    int64_t acc232 = (~0);  /* 260 reduce_and (of is_finite of the concatenation, part by part) */
     for (int i0 = 0; i0 < 2; ++i0) {
-        finite232 &= (int64_t)((next->k0[i0] - next->k0[i0]) == 0);
+        acc232 = (acc232 & ((int64_t)((uint8_t)(isfinite(next->k0[i0]) != 0))));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        finite232 &= (int64_t)((next->theta_0_chunks_0[i0] - next->theta_0_chunks_0[i0]) == 0);
+        acc232 = (acc232 & ((int64_t)((uint8_t)(isfinite(next->theta_0_chunks_0[i0]) != 0))));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        finite232 &= (int64_t)((next->theta_0_chunks_1[i0] - next->theta_0_chunks_1[i0]) == 0);
+        acc232 = (acc232 & ((int64_t)((uint8_t)(isfinite(next->theta_0_chunks_1[i0]) != 0))));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        finite232 &= (int64_t)((next->theta_0_chunks_2[i0] - next->theta_0_chunks_2[i0]) == 0);
+        acc232 = (acc232 & ((int64_t)((uint8_t)(isfinite(next->theta_0_chunks_2[i0]) != 0))));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        finite232 &= (int64_t)((next->theta_0_chunks_3[i0] - next->theta_0_chunks_3[i0]) == 0);
+        acc232 = (acc232 & ((int64_t)((uint8_t)(isfinite(next->theta_0_chunks_3[i0]) != 0))));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        finite232 &= (int64_t)((next->theta_0_chunks_4[i0] - next->theta_0_chunks_4[i0]) == 0);
+        acc232 = (acc232 & ((int64_t)((uint8_t)(isfinite(next->theta_0_chunks_4[i0]) != 0))));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        finite232 &= (int64_t)((next->theta_0_chunks_5[i0] - next->theta_0_chunks_5[i0]) == 0);
+        acc232 = (acc232 & ((int64_t)((uint8_t)(isfinite(next->theta_0_chunks_5[i0]) != 0))));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        finite232 &= (int64_t)((next->theta_0_chunks_6[i0] - next->theta_0_chunks_6[i0]) == 0);
+        acc232 = (acc232 & ((int64_t)((uint8_t)(isfinite(next->theta_0_chunks_6[i0]) != 0))));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        finite232 &= (int64_t)((next->theta_0_chunks_7[i0] - next->theta_0_chunks_7[i0]) == 0);
+        acc232 = (acc232 & ((int64_t)((uint8_t)(isfinite(next->theta_0_chunks_7[i0]) != 0))));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        finite232 &= (int64_t)((next->theta_0_chunks_8[i0] - next->theta_0_chunks_8[i0]) == 0);
+        acc232 = (acc232 & ((int64_t)((uint8_t)(isfinite(next->theta_0_chunks_8[i0]) != 0))));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        finite232 &= (int64_t)((next->theta_1_chunks_0[i0] - next->theta_1_chunks_0[i0]) == 0);
+        acc232 = (acc232 & ((int64_t)((uint8_t)(isfinite(next->theta_1_chunks_0[i0]) != 0))));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        finite232 &= (int64_t)((next->theta_1_chunks_1[i0] - next->theta_1_chunks_1[i0]) == 0);
+        acc232 = (acc232 & ((int64_t)((uint8_t)(isfinite(next->theta_1_chunks_1[i0]) != 0))));
     }
     for (int i0 = 0; i0 < 27; ++i0) {
-        finite232 &= (int64_t)((next->theta_1_chunks_2[i0] - next->theta_1_chunks_2[i0]) == 0);
+        acc232 = (acc232 & ((int64_t)((uint8_t)(isfinite(next->theta_1_chunks_2[i0]) != 0))));
     }
-    finite232 &= (int64_t)((v176 - v176) == 0);
-    uint8_t v233 = (finite232 != 0);  /* 260 reduce_and (of is_finite of the concatenation, part by part) */
+    uint8_t v246 = (isfinite(v176) != 0);  /* 260 reduce_and (of is_finite of the concatenation, part by part) */
+    acc232 = (acc232 & ((int64_t)v246));
+    uint8_t v247 = (acc232 != 0);  /* 260 reduce_and (of is_finite of the concatenation, part by part) */
     /* simulation/divergence.py:157 (first_of.<locals>.<genexpr>) */
-    int64_t v234 = (v233 ? 0 : 4);  /* 261.0 select_n */
-    int64_t v235 = 0;  /* 262.0 select_n */
-    fa_real v236 = FA_C(NAN);  /* 264.0 select_n */
-    uint8_t v237 = 1;  /* 265.0 select_n */
+    int64_t v248 = (v247 ? 0 : 4);  /* 261.0 select_n */
+    int64_t v249 = 0;  /* 262.0 select_n */
+    fa_real v250 = FA_C(NAN);  /* 264.0 select_n */
+    uint8_t v251 = 1;  /* 265.0 select_n */
     /* simulation/divergence.py:74 (Verdict.ok) */
-    uint8_t v238 = (v227 == 0);  /* 271 eq */
+    uint8_t v252 = (v227 == 0);  /* 271 eq */
     /* simulation/divergence.py:156 (first_of) */
-    uint8_t use_first_239 = (!v238);  /* 272 not */
+    uint8_t use_first_253 = (!v252);  /* 272 not */
     /* simulation/divergence.py:157 (first_of.<locals>.<genexpr>) */
-    int64_t v240 = (use_first_239 ? v227 : v234);  /* 273.0 select_n */
-    int64_t v241 = (use_first_239 ? v228 : v235);  /* 274.0 select_n */
-    int64_t v242 = (use_first_239 ? v229 : v235);  /* 275.1 select_n */
-    fa_real v243 = (use_first_239 ? v230 : v236);  /* 276.0 select_n */
-    uint8_t v244 = (use_first_239 ? v231 : v237);  /* 277.0 select_n */
+    int64_t v254 = (use_first_253 ? v227 : v248);  /* 273.0 select_n */
+    int64_t v255 = (use_first_253 ? v228 : v249);  /* 274.0 select_n */
+    int64_t v256 = (use_first_253 ? v229 : v249);  /* 275.1 select_n */
+    fa_real v257 = (use_first_253 ? v230 : v250);  /* 276.0 select_n */
+    uint8_t v258 = (use_first_253 ? v231 : v251);  /* 277.0 select_n */
     /* online/law.py:135 (law_function.<locals>.law.<locals>.<listcomp>) */
-    fa_real flat_245 = ((fa_real)v240);  /* 278 convert_element_type */
-    fa_real flat_246 = ((fa_real)v241);  /* 279 convert_element_type */
-    fa_real flat_247 = ((fa_real)v242);  /* 280 convert_element_type */
-    fa_real flat_248 = ((fa_real)v244);  /* 281 convert_element_type */
+    fa_real flat_259 = ((fa_real)v254);  /* 278 convert_element_type */
+    fa_real flat_260 = ((fa_real)v255);  /* 279 convert_element_type */
+    fa_real flat_261 = ((fa_real)v256);  /* 280 convert_element_type */
+    fa_real flat_262 = ((fa_real)v258);  /* 281 convert_element_type */
     /* online/law.py:135 (law_function.<locals>.law) */
-    fa_real flat_249[5];  /* 282 stack */
-    flat_249[0] = flat_245;
-    flat_249[1] = flat_246;
-    flat_249[2] = flat_247;
-    flat_249[3] = v243;
-    flat_249[4] = flat_248;
+    fa_real flat_263[5];  /* 282 stack */
+    flat_263[0] = flat_259;
+    flat_263[1] = flat_260;
+    flat_263[2] = flat_261;
+    flat_263[3] = v257;
+    flat_263[4] = flat_262;
     /* online/law.py:136 (law_function.<locals>.law) */
-    /* v250: written into out */
+    /* v264: written into out */
     for (int i0 = 0; i0 < 2; ++i0) {
         out[i0] = v62[i0];
     }
     for (int i0 = 0; i0 < 5; ++i0) {
-        out[i0 + 2] = flat_249[i0];
+        out[i0 + 2] = flat_263[i0];
     }
     /* the results */
     next->zeta = v176;
