@@ -383,19 +383,10 @@ def engine_for(system, bounds, window, t0, dt, carry, acc, stride, *, directory=
 def summarize_c(system, x0, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, window=None, control_from=1.0,
                 band=summary.DEFAULT_BAND, bounds=None, directory=None):
     """:func:`fuzzadapt.simulation.summary.summarize` run by the compiled C engine: the same
-    arguments, the same metrics (a dict of per-output arrays and scalars)."""
-    stride, total, bounds, carry = summary._prepare(system, x0, t_final, dt, t0, record_dt, bounds, host=True)
-    win = summary.judging_window(t_final, window, control_from, band)
-    acc = summary.summary_init(system)
-    engine = engine_for(system, bounds, win, t0, dt, carry, acc, stride, directory=directory)
-    params = engine.params(jax.tree_util.tree_leaves(_params(system, bounds, win, t0, dt)))
-    cap = capacity(stride)
-    while int(acc["intervals"]) < total and bool(acc["alive"]):
-        todo = min(cap, total - int(acc["intervals"]))
-        draws = _draws(system, carry["k"], cap * stride + 2, todo * stride)
-        carry, acc = engine.call(params, jax.tree_util.tree_leaves((carry, acc, np.asarray(total), np.asarray(todo),
-                                                                     draws)))
-    return summary.summary_values(acc, carry, bounds, win, completed=int(acc["intervals"]) == total)
+    arguments, the same metrics (a dict of per-output arrays and scalars). A batch of one run
+    (:func:`summarize_c_batch`)."""
+    return summarize_c_batch([system], [x0], t_final=t_final, dt=dt, t0=t0, record_dt=record_dt, window=window,
+                             control_from=control_from, band=band, bounds=bounds, threads=1, directory=directory)[0]
 
 
 def summarize_c_batch(systems, x0s, *, t_final, dt=1.0e-4, t0=0.0, record_dt=None, window=None, control_from=1.0,
